@@ -1,0 +1,26 @@
+"""Built-in report writers."""
+
+from __future__ import annotations
+
+from gsi_assess import hookimpl
+from gsi_assess.specs import ReportWriterSpec
+
+
+def _write_json(result, staging, context):
+    from gsi_assess.report.json_report import write_json
+
+    return write_json(result, staging, context)
+
+
+def _write_html(result, staging, context):
+    from gsi_assess.report.html_report import write_html
+
+    return write_html(result, staging, context)
+
+
+@hookimpl
+def gsi_assess_report_writers():
+    return [
+        ReportWriterSpec("json", _write_json, "results.json: every computed figure, machine-readable"),
+        ReportWriterSpec("html", _write_html, "report.html: the engineer's report with tables and figures"),
+    ]

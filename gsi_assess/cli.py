@@ -1,0 +1,227 @@
+"""The ``gsi-assess`` command line. Thin: parse, call the pipeline, report.
+
+Exit codes: 0 success; 2 user error (bad dossier, missing file, unknown
+plugin name) with one message and no traceback; 1 internal fault.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+import traceback
+import warnings
+from pathlib import Path
+
+from . import __version__
+from .errors import UserError
+
+EXIT_OK = 0
+EXIT_INTERNAL = 1
+EXIT_USER = 2
+
+EXTENSION_MODULES = ("gsi_assess.gtr15.cli", "gsi_assess.signing.cli")
+"""Modules that add subcommands through ``register_cli(subparsers)``."""
+
+
+def _registry():
+    from .plugins import build_registry
+
+    return build_registry()
+
+
+# ------------------------------------------------------------------ commands
+def cmd_run(args) -> int:
+    from .pipeline import run_assessment
+    from .report.json_report import RESULTS_FILE
+
+    outcome = run_assessment(args.dossier, outdir=args.output, registry=_registry())
+    result = outcome.result
+    for key, cycle in result.cycles.items():
+        print(f"{cycle.name} ({cycle.hz:g} Hz, {cycle.start} start), baseline {cycle.baseline}:")
+        for s in cycle.schedules.values():
+            flag = "" if s.meets_constraints else "   [" + "; ".join(s.constraint_violations) + "]"
+            print(f"  {s.name:>8}  {s.fuel_g['total']:8.1f} g  {s.fuel_l_per_100km['total']:5.2f} l/100 km  "
+                  f"{s.co2_g_km['total']:6.1f} g CO2/km  saving {s.saving_pct['total']:+6.2f} %{flag}")
+    if result.gsi_schedule:
+        print(f"GSI schedule: {result.gsi_schedule} ({result.gsi_schedule_rule})")
+    print(f"wrote {len(outcome.files)} file(s) to {outcome.outdir}:")
+    for path in outcome.files:
+        print(f"  {path}")
+    return EXIT_OK
+
+
+def cmd_validate(args) -> int:
+    from .dossier import load_dossier
+    from .pipeline import resolve
+
+    loaded = load_dossier(args.dossier)
+    plan = resolve(loaded, _registry())
+    files = [p for _, _, p in plan.context.inputs]
+    print(f"{loaded.path}: valid dossier (format version {loaded.dossier.format_version}); "
+          f"{len(plan.schedules)} schedules, {len(plan.cycles)} cycle(s), {len(files)} further input file(s) checked")
+    return EXIT_OK
+
+
+def cmd_plugins(args) -> int:
+    from .plugins import KIND_LABELS
+
+    registry = _registry()
+    records = registry.as_records()
+    if args.json:
+        print(json.dumps(records, indent=2))
+        return EXIT_OK
+    for kind, label in KIND_LABELS.items():
+        rows = [r for r in records if r["kind"] == kind]
+        print(f"{label}s ({len(rows)}):")
+        for r in rows:
+            print(f"  {r['name']:<20} {r['distribution']} {r['version']}  — {r['description']}")
+    return EXIT_OK
+
+
+def cmd_cycle(args) -> int:
+    registry = _registry()
+    if args.list or not args.name:
+        for entry in registry.entries("cycle"):
+            print(f"{entry.name:<22} {entry.spec.description}  [{entry.provider.distribution}]")
+        return EXIT_OK
+    spec = registry.get("cycle", args.name)
+    cycle = spec.load()
+    if args.hz is not None:
+        if args.hz <= 0:
+            raise UserError(f"--hz must be positive, got {args.hz:g}")
+        try:
+            cycle = cycle.resample(args.hz)
+        except ValueError as exc:
+            raise UserError(str(exc), hint="choose a rate that divides the cycle duration") from None
+    if args.csv:
+        writer = csv.writer(sys.stdout, lineterminator="\n")
+        header = ["time_s", "speed_kmh"] + (["gear"] if cycle.gear is not None else [])
+        writer.writerow(header)
+        speed = cycle.speed_kmh
+        for i, t in enumerate(cycle.time_s):
+            row = [f"{t:.10g}", f"{speed[i]:.4f}"]
+            if cycle.gear is not None:
+                row.append(str(int(cycle.gear[i])))
+            writer.writerow(row)
+        return EXIT_OK
+    summary = cycle.summary()
+    print(json.dumps(summary, indent=2))
+    return EXIT_OK
+
+
+def cmd_schema(args) -> int:
+    if args.results:
+        from .results import AssessmentResult
+
+        schema = AssessmentResult.model_json_schema()
+    else:
+        from .dossier import dossier_json_schema
+
+        schema = dossier_json_schema()
+        registry = _registry()
+        schema["x-plugin-sections"] = {
+            "model": {e.name: e.spec.params_model.model_json_schema() for e in registry.entries("vehicle_model")},
+            "schedules": {e.name: e.spec.params_model.model_json_schema() for e in registry.entries("shift_strategy")},
+        }
+    print(json.dumps(schema, indent=2, ensure_ascii=False))
+    return EXIT_OK
+
+
+# ------------------------------------------------------------------- parser
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="gsi-assess",
+        description="Assess the fuel and CO2 saving of a gear shift indicator. "
+                    "`gsi-assess DOSSIER.yaml` runs an assessment.",
+    )
+    parser.add_argument("--version", action="version", version=f"gsi-assess {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    run = sub.add_parser("run", help="run an assessment (also: gsi-assess DOSSIER.yaml)",
+                         description="Run the assessment a dossier describes and write its reports.")
+    run.add_argument("dossier", type=Path, help="dossier YAML file")
+    run.add_argument("-o", "--output", type=Path, default=None,
+                     help="output directory (default: gsi-out/ beside the dossier)")
+    run.set_defaults(handler=cmd_run)
+
+    val = sub.add_parser("validate", help="check a dossier and every file it names, without running",
+                         description="Check a dossier and every file it names, without running.")
+    val.add_argument("dossier", type=Path, help="dossier YAML file")
+    val.set_defaults(handler=cmd_validate)
+
+    plg = sub.add_parser("plugins", help="list every discovered plugin contribution",
+                         description="List cycles, vehicle-model backends, vehicles, shift and search "
+                                     "strategies and report writers, with the distribution providing each.")
+    plg.add_argument("--json", action="store_true", help="print JSON")
+    plg.set_defaults(handler=cmd_plugins)
+
+    cyc = sub.add_parser("cycle", help="print a drive cycle (or --list them)",
+                         description="Print a drive cycle's summary, or its trace as CSV.")
+    cyc.add_argument("name", nargs="?", help="cycle name (see --list)")
+    cyc.add_argument("--list", action="store_true", help="list the available cycles")
+    cyc.add_argument("--hz", type=float, default=None, help="resample to this rate [Hz]")
+    cyc.add_argument("--csv", action="store_true",
+                     help="print time_s,speed_kmh[,gear] CSV (gear 0 = neutral or clutch disengaged)")
+    cyc.set_defaults(handler=cmd_cycle)
+
+    sch = sub.add_parser("schema", help="print the JSON Schema of the dossier (or --results)",
+                         description="Print the JSON Schema of the dossier format or of results.json.")
+    sch.add_argument("--results", action="store_true", help="schema of results.json instead")
+    sch.set_defaults(handler=cmd_schema)
+
+    import importlib
+
+    for module_name in EXTENSION_MODULES:
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as exc:
+            if exc.name and module_name.startswith(exc.name):
+                continue  # extension not part of this build
+            raise
+        module.register_cli(sub)
+    return parser
+
+
+def _normalise(argv: list[str], parser: argparse.ArgumentParser) -> list[str]:
+    """Allow ``gsi-assess DOSSIER.yaml`` as a shorthand for ``gsi-assess run DOSSIER.yaml``."""
+    commands = set()
+    for action in parser._subparsers._group_actions:  # argparse keeps subcommands here
+        commands.update(action.choices)
+    if argv and not argv[0].startswith("-") and argv[0] not in commands:
+        return ["run", *argv]
+    return argv
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"gsi-assess: warning: {message}", file=sys.stderr)
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    warnings.showwarning = _show_warning
+    try:
+        parser = build_parser()
+        args = parser.parse_args(_normalise(argv, parser))
+        if not getattr(args, "handler", None):
+            parser.print_help()
+            return EXIT_USER
+        return int(args.handler(args) or 0)
+    except UserError as exc:
+        print(f"gsi-assess: error: {exc}", file=sys.stderr)
+        return EXIT_USER
+    except KeyboardInterrupt:
+        print("gsi-assess: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return EXIT_OK
+    except Exception:
+        print("gsi-assess: internal error (a bug in gsi-assess or a plugin; please report it with this "
+              "traceback):", file=sys.stderr)
+        traceback.print_exc()
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":
+    sys.exit(main())

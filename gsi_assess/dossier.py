@@ -1,0 +1,313 @@
+"""The dossier: the public input contract of gsi-assess (format version 1).
+
+A dossier is a YAML file. Every section is a pydantic model here; the
+README's *Dossier reference* and ``gsi-assess schema`` are generated from
+the same field descriptions. Units are those of the trade (km/h, rpm, kg,
+N, g/s) and are named in every field; :meth:`VehicleSection.to_vehicle`
+converts to SI once.
+
+Sections whose content belongs to a plugin (``model`` and each entry of
+``schedules``) are validated in two steps: here for the selector
+(``backend``, ``strategy``), then by the plugin's own ``params_model`` with
+the same field paths.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import hashlib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any, Literal, Union
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, field_validator, model_validator
+
+from .errors import UserError
+from .units import rpm_to_rad_s
+from .validation import validate
+from .vehicle import Fuel, FullLoadCurve, Vehicle
+from .yamlsource import YamlDocument, read_yaml
+
+FORMAT_NAME = "gsi-assess-dossier"
+FORMAT_VERSION = 1
+
+FUEL_DEFAULTS = {
+    # Density: middle of the R83 Annex 10 reference-fuel ranges at 15 °C (diesel 833–837,
+    # petrol 743–756 kg/m³). Carbon fraction: the fuel compositions behind the R101
+    # carbon-balance coefficients 0.1155 (diesel, CH1.86) and 0.1154 (petrol):
+    # w_C = 0.1 / coefficient.
+    "diesel": {"density_kg_l": 0.835, "carbon_mass_fraction": 0.866},
+    "petrol": {"density_kg_l": 0.7495, "carbon_mass_fraction": 0.8666},
+}
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+# ----------------------------------------------------------------- assessment
+class VehicleIdentification(Strict):
+    make: str = Field(description="Make (trade name of the manufacturer).")
+    type: str = Field(description="Vehicle type as approved.")
+    variant: str = Field("", description="Variant.")
+    version: str = Field("", description="Version.")
+    commercial_name: str = Field("", description="Commercial name.")
+    category: str = Field("", description="Vehicle category, e.g. M1 or N1.")
+    vin: str = Field("", description="VIN of the test vehicle (means of identification).")
+
+
+class AssessmentSection(Strict):
+    report_number: str = Field(description="Number of the report; printed on every page.")
+    title: str = Field("Efficacy of the gear shift indicator", description="Report title.")
+    authority: str = Field(description="Approval authority.")
+    technical_service: str = Field(description="Technical service responsible for the assessment.")
+    laboratory: str = Field("", description="Test laboratory, if different.")
+    manufacturer: str = Field(description="Manufacturer's name.")
+    manufacturer_address: str = Field("", description="Manufacturer's address.")
+    vehicle: VehicleIdentification = Field(description="Identification of the vehicle type.")
+    test_dates: list[str] = Field(default_factory=list, description="Dates of the tests, ISO 8601.")
+    report_date: dt.date = Field(description="Date of the report (ISO 8601). Part of the inputs, so "
+                                             "reruns give identical reports.")
+    place: str = Field("", description="Place of issue.")
+    signatory: str = Field("", description="Name and function of the signatory.")
+    remarks: list[str] = Field(default_factory=list, description="Remarks printed in the report.")
+
+
+# -------------------------------------------------------------------- vehicle
+class RoadLoad(Strict):
+    f0_N: float = Field(ge=0, description="Constant road-load term F0 [N].")
+    f1_N_per_kmh: float = Field(0.0, ge=0, description="Linear road-load term F1 [N/(km/h)].")
+    f2_N_per_kmh2: float = Field(ge=0, description="Quadratic road-load term F2 [N/(km/h)²].")
+
+
+class Gear(Strict):
+    ratio: float = Field(gt=0, description="Gearbox ratio: engine speed / gearbox output speed [-], "
+                                           "e.g. 3.45 for a first gear.")
+
+
+class FullLoadSection(Strict):
+    speed_rpm: list[float] = Field(min_length=2, description="Engine speeds [rpm], strictly increasing.")
+    torque_Nm: list[float] = Field(min_length=2, description="Maximum net engine torque at each speed [N·m]: "
+                                                             "torque delivered to the wheels, referred to the "
+                                                             "engine (the study's 'net engine torque').")
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        if len(self.speed_rpm) != len(self.torque_Nm):
+            raise ValueError(f"speed_rpm has {len(self.speed_rpm)} points but torque_Nm has {len(self.torque_Nm)}")
+        if any(b <= a for a, b in zip(self.speed_rpm, self.speed_rpm[1:])):
+            raise ValueError("speed_rpm must be strictly increasing")
+        if any(t < 0 for t in self.torque_Nm):
+            raise ValueError("torque_Nm values must not be negative")
+        return self
+
+
+class EngineSection(Strict):
+    description: str = Field("", description="Engine, e.g. '1.6 HDi 90 hp diesel'.")
+    idle_rpm: float = Field(gt=0, description="Idle speed [rpm].")
+    min_drive_rpm: float = Field(gt=0, description="Lowest engine speed at which the engine pulls in gear [rpm]; "
+                                                   "1st gear slips its clutch below it, higher gears are infeasible.")
+    max_rpm: float = Field(gt=0, description="Highest permitted engine speed [rpm].")
+    cutoff_rpm: float = Field(gt=0, description="Overrun fuel cut-off is active above this engine speed [rpm].")
+    rated_power_kW: float | None = Field(None, gt=0, description="Rated power [kW] (informative).")
+    rated_speed_rpm: float | None = Field(None, gt=0, description="Rated speed [rpm] (informative).")
+    full_load: FullLoadSection = Field(description="Full-load (torque-limit) curve.")
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if self.max_rpm <= self.idle_rpm:
+            raise ValueError(f"max_rpm ({self.max_rpm}) must be above idle_rpm ({self.idle_rpm})")
+        return self
+
+
+class FuelSection(Strict):
+    type: Literal["diesel", "petrol"] = Field(description="Fuel type.")
+    density_kg_l: float | None = Field(None, gt=0.5, lt=1.0, description="Density at 15 °C [kg/l]; default from "
+                                                                         "the R83 reference fuel.")
+    carbon_mass_fraction: float | None = Field(None, gt=0.5, lt=1.0,
+                                               description="Mass of carbon per mass of fuel [-]; default 0.866.")
+
+    def to_fuel(self) -> Fuel:
+        defaults = FUEL_DEFAULTS[self.type]
+        density = self.density_kg_l if self.density_kg_l is not None else defaults["density_kg_l"]
+        carbon = self.carbon_mass_fraction if self.carbon_mass_fraction is not None else defaults["carbon_mass_fraction"]
+        return Fuel(kind=self.type, density_kg_m3=density * 1000.0, carbon_mass_fraction=carbon)
+
+
+class VehicleSection(Strict):
+    name: str = Field(description="Vehicle designation used in reports.")
+    kerb_mass_kg: float | None = Field(None, gt=0, description="Kerb mass [kg] (informative).")
+    test_mass_kg: float = Field(gt=0, description="Test mass [kg]: road-load and grade forces.")
+    equivalent_inertia_kg: float = Field(gt=0, description="Equivalent inertia set on the dynamometer [kg]: "
+                                                           "acceleration force.")
+    road_load: RoadLoad = Field(description="Road-load coefficients.")
+    wheel_radius_m: float = Field(gt=0.1, lt=1.0, description="Dynamic rolling radius of the driven wheels [m].")
+    gears: list[Gear] = Field(min_length=1, description="Forward gears, 1st first.")
+    final_drive_ratio: float = Field(gt=0, description="Final-drive ratio: gearbox output / wheel speed [-].")
+    engine: EngineSection = Field(description="Engine speeds and full-load curve.")
+    fuel: FuelSection = Field(description="Fuel.")
+
+    @field_validator("gears")
+    @classmethod
+    def _falling_ratios(cls, gears: list[Gear]) -> list[Gear]:
+        for i in range(1, len(gears)):
+            if gears[i].ratio >= gears[i - 1].ratio:
+                raise ValueError(f"gear ratios must fall from 1st to top gear: gear {i + 1} ({gears[i].ratio}) "
+                                 f"is not below gear {i} ({gears[i - 1].ratio})")
+        return gears
+
+    def to_vehicle(self) -> Vehicle:
+        """The SI :class:`~gsi_assess.vehicle.Vehicle` this section describes."""
+        e = self.engine
+        rl = self.road_load
+        return Vehicle(
+            name=self.name,
+            test_mass_kg=self.test_mass_kg,
+            inertia_mass_kg=self.equivalent_inertia_kg,
+            f0_n=rl.f0_N,
+            f1_n_per_m_s=rl.f1_N_per_kmh * 3.6,
+            f2_n_per_m2_s2=rl.f2_N_per_kmh2 * 3.6 * 3.6,
+            wheel_radius_m=self.wheel_radius_m,
+            gear_ratios=tuple(g.ratio for g in self.gears),
+            final_drive_ratio=self.final_drive_ratio,
+            idle_speed_rad_s=rpm_to_rad_s(e.idle_rpm),
+            min_drive_speed_rad_s=rpm_to_rad_s(e.min_drive_rpm),
+            max_speed_rad_s=rpm_to_rad_s(e.max_rpm),
+            cutoff_speed_rad_s=rpm_to_rad_s(e.cutoff_rpm),
+            full_load=FullLoadCurve(rpm_to_rad_s(np.asarray(e.full_load.speed_rpm, dtype=float)),
+                                    np.asarray(e.full_load.torque_Nm, dtype=float)),
+            fuel=self.fuel.to_fuel(),
+        )
+
+
+# ---------------------------------------------------------- model, schedules
+class ModelSelector(BaseModel):
+    model_config = ConfigDict(extra="allow", frozen=True)
+    backend: str = Field("quadratic", description="Vehicle-model backend (a registered plugin name); the other "
+                                                  "fields of this section belong to the backend.")
+
+
+class ScheduleSelector(BaseModel):
+    model_config = ConfigDict(extra="allow", frozen=True)
+    name: str = Field(min_length=1, description="Schedule name used in results, e.g. STD, A, B, C.")
+    strategy: str = Field(description="Shift strategy (a registered plugin name); the other fields of this "
+                                      "entry belong to the strategy.")
+
+
+class CycleEntry(Strict):
+    name: str = Field(description="Registered cycle name, e.g. nedc_automatic (`gsi-assess cycle --list`).")
+    hz: float = Field(10.0, gt=0, le=100, description="Simulation sampling rate [Hz] (the study: 10 Hz).")
+    start: Literal["hot", "cold"] = Field("hot", description="Engine start condition simulated; the model "
+                                                             "represents a warm engine (study section 2.2).")
+
+
+class Constraints(Strict):
+    min_post_upshift_rpm: float | None = Field(None, gt=0, description="Drivability limit: lowest engine speed "
+                                                                       "allowed right after an upshift [rpm].")
+    min_torque_reserve_Nm: float | None = Field(None, description="Drivability limit: lowest torque reserve "
+                                                                  "allowed under traction [N·m].")
+
+
+class Outputs(Strict):
+    writers: list[str] = Field(default_factory=lambda: ["json", "html"],
+                               description="Report writers to run (registered plugin names).")
+
+
+def _vehicle_tag(value: Any) -> str:
+    return "@name" if isinstance(value, str) else "@inline"
+
+
+VehicleRef = Annotated[
+    Union[Annotated[str, Tag("@name")], Annotated[VehicleSection, Tag("@inline")]],
+    Discriminator(_vehicle_tag),
+]
+
+
+class Dossier(Strict):
+    """A GSI assessment dossier."""
+
+    format: Literal["gsi-assess-dossier"] = Field(description="Always 'gsi-assess-dossier'.")
+    format_version: Literal[1] = Field(description="Dossier format version; this is version 1.")
+    assessment: AssessmentSection = Field(description="Who assesses what: the report's cover data.")
+    vehicle: VehicleRef = Field(description="A registered vehicle plugin name (`gsi-assess plugins`), or the "
+                                            "vehicle described inline.")
+    model: ModelSelector | None = Field(None, description="Vehicle model; may be omitted when the vehicle plugin "
+                                                          "supplies one.")
+    cycles: list[CycleEntry] = Field(min_length=1, description="Cycles to assess on.")
+    schedules: list[ScheduleSelector] = Field(min_length=1, description="Shift schedules to assess.")
+    baseline: str = Field("STD", description="Name of the schedule savings are measured against.")
+    gsi_schedule: str | None = Field(None, description="Name of the schedule that represents the gear shift "
+                                                       "indicator's advice: the one the verdict reports. "
+                                                       "Default: the lowest-fuel feasible schedule that meets "
+                                                       "the constraints.")
+    constraints: Constraints = Field(default_factory=Constraints, description="Drivability limits.")
+    outputs: Outputs = Field(default_factory=Outputs, description="What to write.")
+
+    @model_validator(mode="after")
+    def _names(self):
+        seen: set[str] = set()
+        for i, s in enumerate(self.schedules):
+            if s.name in seen:
+                raise ValueError(f"schedule name {s.name!r} is used twice (second time at schedules[{i}])")
+            seen.add(s.name)
+        if self.baseline not in seen:
+            raise ValueError(f"baseline {self.baseline!r} is not one of the schedules ({', '.join(sorted(seen))})")
+        if self.gsi_schedule is not None and self.gsi_schedule not in seen:
+            raise ValueError(f"gsi_schedule {self.gsi_schedule!r} is not one of the schedules "
+                             f"({', '.join(sorted(seen))})")
+        return self
+
+
+@dataclass(frozen=True)
+class LoadedDossier:
+    """A validated dossier with what is needed to resolve it."""
+
+    path: Path
+    document: YamlDocument
+    dossier: Dossier
+    sha256: str
+    """SHA-256 of the dossier file's bytes."""
+
+    @property
+    def base_dir(self) -> Path:
+        """Directory relative paths in the dossier resolve against."""
+        return self.path.parent
+
+    def resolve_path(self, value: str, *, field: str) -> Path:
+        """``value`` relative to the dossier; a missing file is a :class:`UserError` naming ``field``."""
+        path = (self.base_dir / value).resolve()
+        if not path.is_file():
+            raise UserError(f"file {value!r} not found (looked for {path})", file=self.path, field=field,
+                            line=self.document.line_of(_loc(field)), hint="paths are relative to the dossier")
+        return path
+
+
+def _loc(field: str) -> tuple:
+    out: list = []
+    for part in field.replace("]", "").split("."):
+        name, *indices = part.split("[")
+        if name:
+            out.append(name)
+        out.extend(int(i) for i in indices)
+    return tuple(out)
+
+
+def load_dossier(path: str | Path) -> LoadedDossier:
+    """Read and validate a dossier file (not yet its plugin-specific sections)."""
+    path = Path(path)
+    document = read_yaml(path, what="dossier")
+    if not isinstance(document.data, dict):
+        raise UserError("a dossier must be a YAML mapping (key: value lines) at the top level", file=path,
+                        line=1, hint="start from examples/berlingo/dossier.yaml")
+    dossier = validate(Dossier, document.data, doc=document)
+    return LoadedDossier(path=path, document=document, dossier=dossier,
+                         sha256=hashlib.sha256(path.read_bytes()).hexdigest())
+
+
+def dossier_json_schema() -> dict:
+    """JSON Schema of the dossier format (plugin sections appear as open objects)."""
+    schema = Dossier.model_json_schema()
+    schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
+    schema["$id"] = f"https://gsi-assess.invalid/schema/dossier-v{FORMAT_VERSION}.json"
+    return schema

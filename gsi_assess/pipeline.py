@@ -1,0 +1,354 @@
+"""The assessment pipeline: dossier → resolved plan → results → reports.
+
+Resolution (:func:`resolve`) checks everything a run needs — plugin names,
+plugin parameters, files, schedule validity against the vehicle — before any
+computation, so ``gsi-assess validate`` and a real run fail the same way.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import platform
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import __version__
+from .context import RunContext
+from .dossier import LoadedDossier, VehicleSection, load_dossier
+from .errors import UserError
+from .plugins import Registry, build_registry
+from .results import (
+    AssessmentResult,
+    CycleResult,
+    Infeasible,
+    InputFile,
+    PhaseInfo,
+    PluginUse,
+    ScheduleResult,
+    Shifts,
+    TorqueReserve,
+    UpshiftSpeeds,
+)
+from .shifting import upshift_speeds_kmh
+from .simulate import evaluate, gear_fields, shift_events, trace
+from .units import G_PER_KG, M_PER_KM, rad_s_to_rpm
+from .validation import validate
+
+DEPENDENCIES = ("numpy", "scipy", "pandas", "pydantic", "pluggy", "PyYAML", "Jinja2", "matplotlib")
+
+
+@dataclass
+class Plan:
+    """A dossier with every name resolved and every parameter validated."""
+
+    loaded: LoadedDossier
+    registry: Registry
+    context: RunContext
+    vehicle_section: VehicleSection
+    vehicle_origin: str
+    vehicle: Any
+    model: Any
+    model_backend: str
+    cycles: list = field(default_factory=list)
+    """(CycleEntry, registry Entry, field path)"""
+    schedules: list = field(default_factory=list)
+    """(selector, registry Entry, schedule object)"""
+    writers: list = field(default_factory=list)
+    """(name, registry Entry)"""
+
+
+@dataclass
+class Outcome:
+    """What a run produced."""
+
+    result: AssessmentResult
+    outdir: Path | None
+    files: list[Path]
+    artefacts: dict
+
+
+def resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
+    """Resolve every plugin name and validate every plugin section of ``loaded``."""
+    d = loaded.dossier
+    doc = loaded.document
+    ctx = RunContext(loaded=loaded, registry=registry)
+    file = str(loaded.path)
+
+    model_data = None if d.model is None else d.model.model_dump()
+    if isinstance(d.vehicle, str):
+        spec = registry.get("vehicle", d.vehicle, field="vehicle", file=file)
+        supplied = spec.load()
+        vehicle_section = validate(VehicleSection, supplied["vehicle"], doc=None, prefix=(f"<vehicle {d.vehicle}>",))
+        origin = f"vehicle plugin {d.vehicle!r} ({registry.entry('vehicle', d.vehicle).provider.distribution})"
+        if model_data is None:
+            model_data = supplied.get("model")
+            if model_data is None:
+                raise ctx.error(f"vehicle plugin {d.vehicle!r} supplies no model", field="vehicle",
+                                hint="add a `model` section")
+    else:
+        vehicle_section = d.vehicle
+        origin = "inline in the dossier"
+        if model_data is None:
+            raise ctx.error("an inline vehicle needs a `model` section", field="vehicle",
+                            hint="add `model:` with a backend and its coefficients")
+    vehicle = vehicle_section.to_vehicle()
+    ctx.vehicle = vehicle
+
+    backend_name = model_data.get("backend", "quadratic")
+    backend = registry.get("vehicle_model", backend_name, field="model.backend", file=file)
+    from_dossier = d.model is not None
+    params = validate(backend.params_model, model_data, doc=doc if from_dossier else None,
+                      prefix=("model",) if from_dossier else (f"<model of vehicle {d.vehicle}>",))
+    model = backend.build(params, vehicle, ctx.at("model"))
+
+    plan = Plan(loaded=loaded, registry=registry, context=ctx, vehicle_section=vehicle_section,
+                vehicle_origin=origin, vehicle=vehicle, model=model, model_backend=backend_name)
+
+    for i, entry in enumerate(d.cycles):
+        where = f"cycles[{i}]"
+        plan.cycles.append((entry, registry.entry("cycle", entry.name, field=f"{where}.name", file=file), where))
+
+    for i, selector in enumerate(d.schedules):
+        where = f"schedules[{i}]"
+        strategy = registry.entry("shift_strategy", selector.strategy, field=f"{where}.strategy", file=file)
+        sparams = validate(strategy.spec.params_model, selector.model_dump(), doc=doc, prefix=("schedules", i))
+        schedule = strategy.spec.build(sparams, ctx.at(where))
+        plan.schedules.append((selector, strategy, schedule))
+
+    for i, name in enumerate(d.outputs.writers):
+        plan.writers.append((name, registry.entry("report_writer", name, field=f"outputs.writers[{i}]", file=file)))
+    return plan
+
+
+def _phase_dict(values, phases, total) -> dict[str, float]:
+    out = {p.name: float(v) for p, v in zip(phases, values)}
+    out["total"] = float(total)
+    return out
+
+
+def _none_if_nan(x) -> float | None:
+    x = float(x)
+    return None if not np.isfinite(x) else x
+
+
+def run_cycle(plan: Plan, entry, cycle_entry, where: str) -> tuple[CycleResult, dict]:
+    """Simulate every schedule of ``plan`` on one cycle."""
+    ctx = plan.context
+    cycle = cycle_entry.spec.load().resample(entry.hz)
+    fields = gear_fields(cycle, plan.vehicle, plan.model)
+    baseline_name = plan.loaded.dossier.baseline
+    sequences: dict[str, Any] = {}
+    order = sorted(plan.schedules, key=lambda s: s[0].name != baseline_name)
+    for selector, strategy, schedule in order:
+        i = next(k for k, s in enumerate(plan.schedules) if s[0] is selector)
+        sctx = ctx.at(f"schedules[{i}]", fields=fields, baseline_sequence=sequences.get(baseline_name))
+        sequences[selector.name] = schedule.gears(cycle, sctx)
+
+    names = [s[0].name for s in plan.schedules]
+    gears = np.stack([sequences[n].gear for n in names])
+    batch = evaluate(fields, gears)
+    phases = cycle.phases
+    distance_km = [cycle.phase_distance_m(p) / M_PER_KM for p in phases]
+    total_km = cycle.distance_m / M_PER_KM
+    fuel = plan.vehicle.fuel
+    base_idx = names.index(baseline_name)
+    up_all, down_all = shift_events(gears, fields.standstill)
+    constraints = plan.loaded.dossier.constraints
+
+    results = {}
+    for k, (selector, strategy, schedule) in enumerate(plan.schedules):
+        fuel_g = batch.fuel_kg_by_phase[k] * G_PER_KG
+        total_g = float(fuel_g.sum())
+        base_g = batch.fuel_kg_by_phase[base_idx] * G_PER_KG
+        base_total = float(base_g.sum())
+        per_phase = list(fuel_g) + [total_g]
+        base_phase = list(base_g) + [base_total]
+        dists = distance_km + [total_km]
+        keys = [p.name for p in phases] + ["total"]
+        litres = [g / G_PER_KG / fuel.density_kg_per_l for g in per_phase]
+        co2 = [g * fuel.co2_per_fuel / d for g, d in zip(per_phase, dists)]
+        co2_base = [g * fuel.co2_per_fuel / d for g, d in zip(base_phase, dists)]
+        post = batch.min_post_upshift_speed_rad_s[k]
+        post_rpm = None if not np.isfinite(post) else float(rad_s_to_rpm(post))
+        shifts_by_phase = {p.name: int((up_all[k] | down_all[k])[fields.phase_index == j].sum())
+                           for j, p in enumerate(phases)}
+        infeasible_total = int(batch.infeasible[k])
+        violations = []
+        if infeasible_total:
+            violations.append(f"{infeasible_total} infeasible samples")
+        if constraints.min_post_upshift_rpm is not None and post_rpm is not None \
+                and post_rpm < constraints.min_post_upshift_rpm - 1e-6:
+            violations.append(f"post-upshift engine speed {post_rpm:.0f} rpm < {constraints.min_post_upshift_rpm:g} rpm")
+        r_min = _none_if_nan(batch.reserve_min_nm[k])
+        if constraints.min_torque_reserve_Nm is not None and r_min is not None \
+                and r_min < constraints.min_torque_reserve_Nm:
+            violations.append(f"torque reserve {r_min:.1f} N·m < {constraints.min_torque_reserve_Nm:g} N·m")
+        ups = upshift_speeds_kmh(gears[k], fields.speed_m_s, fields.standstill)
+        results[selector.name] = ScheduleResult(
+            name=selector.name,
+            strategy=strategy.name,
+            parameters=schedule.describe(),
+            fuel_g=dict(zip(keys, map(float, per_phase))),
+            fuel_l_per_100km={key: float(l / d * 100.0) for key, l, d in zip(keys, litres, dists)},
+            co2_g_km=dict(zip(keys, map(float, co2))),
+            saving_pct={key: float((b - s) / b * 100.0) for key, s, b in zip(keys, per_phase, base_phase)},
+            co2_saving_g_km={key: float(b - s) for key, s, b in zip(keys, co2, co2_base)},
+            gear_time_s={str(g): float(t) for g, t in enumerate(batch.gear_time_s[k])},
+            shifts=Shifts(up=int(batch.upshifts[k]), down=int(batch.downshifts[k]),
+                          total=int(batch.upshifts[k] + batch.downshifts[k]), by_phase=shifts_by_phase),
+            upshift_speeds={str(g): UpshiftSpeeds(count=len(v), first_kmh=v[0], min_kmh=min(v), max_kmh=max(v))
+                            for g, v in ups.items()},
+            min_post_upshift_rpm=post_rpm,
+            torque_reserve=TorqueReserve(min_Nm=r_min, p5_Nm=_none_if_nan(batch.reserve_p5_nm[k]),
+                                         mean_Nm=_none_if_nan(batch.reserve_mean_nm[k])),
+            infeasible_samples=Infeasible(below_min_speed=int(batch.below_min_speed[k]),
+                                          above_full_load=int(batch.above_full_load[k]),
+                                          over_speed=int(batch.over_speed[k]), total=infeasible_total,
+                                          seconds=infeasible_total * fields.dt_s),
+            feasible=infeasible_total == 0,
+            meets_constraints=not violations,
+            constraint_violations=violations,
+        )
+    summary = cycle.summary()
+    cycle_result = CycleResult(
+        name=cycle.name, description=cycle.description, provenance=cycle.provenance, hz=cycle.hz,
+        samples=fields.intervals, start=entry.start, duration_s=cycle.duration_s,
+        distance_km=total_km, max_speed_kmh=summary["max_speed_kmh"], microtrips=summary["microtrips"],
+        phases=[PhaseInfo(**p) for p in summary["phases"]], baseline=baseline_name, schedules=results,
+    )
+    artefacts = {"cycle": cycle, "fields": fields,
+                 "traces": {n: trace(fields, sequences[n].gear) for n in names}}
+    return cycle_result, artefacts
+
+
+def _choose_gsi_schedule(plan: Plan, cycles: dict[str, CycleResult]) -> tuple[str | None, str]:
+    d = plan.loaded.dossier
+    if d.gsi_schedule:
+        return d.gsi_schedule, "named in the dossier (gsi_schedule)"
+    first = next(iter(cycles.values()))
+    candidates = [s for s in first.schedules.values() if s.name != d.baseline and s.meets_constraints]
+    if not candidates:
+        return None, "no candidate schedule is feasible and within the constraints"
+    best = min(candidates, key=lambda s: (s.fuel_g["total"], s.name))
+    return best.name, f"lowest-fuel candidate on {first.name} that is feasible and within the constraints"
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _environment() -> dict[str, str]:
+    env = {"python": platform.python_version()}
+    for dist in DEPENDENCIES:
+        try:
+            env[dist] = version(dist)
+        except PackageNotFoundError:
+            env[dist] = "not installed"
+    return env
+
+
+def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
+    """Run every cycle; return the typed result and the artefacts report writers plot from."""
+    cycles: dict[str, CycleResult] = {}
+    artefacts: dict[str, dict] = {}
+    for entry, cycle_entry, where in plan.cycles:
+        key = entry.name if entry.name not in cycles else f"{entry.name}@{entry.hz:g}Hz"
+        cycles[key], artefacts[key] = run_cycle(plan, entry, cycle_entry, where)
+    gsi, rule = _choose_gsi_schedule(plan, cycles)
+
+    used: list[PluginUse] = []
+    seen = set()
+
+    def use(entry):
+        if (entry.kind, entry.name) not in seen:
+            seen.add((entry.kind, entry.name))
+            p = entry.provider
+            used.append(PluginUse(kind=entry.kind, name=entry.name, plugin=p.plugin, distribution=p.distribution,
+                                  version=p.version))
+
+    d = plan.loaded.dossier
+    if isinstance(d.vehicle, str):
+        use(plan.registry.entry("vehicle", d.vehicle))
+    use(plan.registry.entry("vehicle_model", plan.model_backend))
+    for _, cycle_entry, _ in plan.cycles:
+        use(cycle_entry)
+    for _, strategy, _ in plan.schedules:
+        use(strategy)
+    for _, writer in plan.writers:
+        use(writer)
+
+    inputs = [InputFile(role="dossier", path=plan.loaded.path.name, sha256=plan.loaded.sha256)]
+    for role, given, path in plan.context.inputs:
+        inputs.append(InputFile(role=role, path=given, sha256=_sha256(path)))
+
+    result = AssessmentResult(
+        tool={"name": "gsi-assess", "version": __version__},
+        dossier_sha256=plan.loaded.sha256,
+        inputs=inputs,
+        assessment=d.assessment.model_dump(mode="json"),
+        vehicle={"origin": plan.vehicle_origin, "specification": plan.vehicle_section.model_dump(mode="json")},
+        model=plan.model.describe(),
+        baseline=d.baseline,
+        gsi_schedule=gsi,
+        gsi_schedule_rule=rule,
+        constraints=d.constraints.model_dump(mode="json"),
+        cycles=cycles,
+        plugins=used,
+        environment=_environment(),
+    )
+    return result, artefacts
+
+
+def default_outdir(dossier_path: Path) -> Path:
+    """``gsi-out/`` beside the dossier."""
+    return dossier_path.resolve().parent / "gsi-out"
+
+
+def write_outputs(plan: Plan, result: AssessmentResult, artefacts: dict, outdir: Path) -> list[Path]:
+    """Run every writer into a staging directory, then move the files into ``outdir``.
+
+    Nothing appears in ``outdir`` unless every writer succeeded; a directory we
+    had to create is removed again on failure.
+    """
+    created = not outdir.exists()
+    outdir.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=".gsi-staging-", dir=outdir))
+    try:
+        names: list[str] = []
+        for name, writer in plan.writers:
+            names.extend(writer.spec.write(result, staging, {"plan": plan, "artefacts": artefacts}))
+        final = []
+        for name in names:
+            target = outdir / name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(staging / name, target)
+            final.append(target)
+        return final
+    except BaseException:
+        if created:
+            shutil.rmtree(outdir, ignore_errors=True)
+        raise
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def run_assessment(dossier: str | Path, *, outdir: str | Path | None = None, registry: Registry | None = None,
+                   extra_plugins=(), write: bool = True) -> Outcome:
+    """Load, resolve, compute and (optionally) write an assessment."""
+    registry = registry or build_registry(extra_plugins)
+    loaded = load_dossier(dossier)
+    plan = resolve(loaded, registry)
+    result, artefacts = compute(plan)
+    files: list[Path] = []
+    target = None
+    if write:
+        target = Path(outdir) if outdir is not None else default_outdir(loaded.path)
+        files = write_outputs(plan, result, artefacts, target)
+    return Outcome(result=result, outdir=target, files=files, artefacts=artefacts)

@@ -1,0 +1,1 @@
+"""Report writers: results.json, report.html (and, later, the signed PDF)."""

@@ -1,0 +1,122 @@
+"""Figures for the reports, rendered by matplotlib as deterministic SVG text.
+
+Colours and line styles are chosen to survive black-and-white printing.
+"""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+
+from ..units import m_s_to_kmh, rad_s_to_rpm
+
+STYLES = [
+    {"color": "#000000", "linestyle": "-"},
+    {"color": "#1f5fa8", "linestyle": "--"},
+    {"color": "#c0392b", "linestyle": "-."},
+    {"color": "#2e8b57", "linestyle": ":"},
+    {"color": "#7f4fa0", "linestyle": (0, (5, 1, 1, 1))},
+    {"color": "#8c6d1f", "linestyle": (0, (1, 1))},
+]
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    plt.rcParams.update({
+        "svg.hashsalt": "gsi-assess",  # stable element ids → byte-identical SVG
+        "svg.fonttype": "path",
+        "font.size": 9,
+        "axes.grid": True,
+        "grid.alpha": 0.3,
+    })
+    return plt
+
+
+def to_svg(fig) -> str:
+    """The figure as SVG text without the XML prolog, for inlining in HTML."""
+    buffer = io.StringIO()
+    fig.savefig(buffer, format="svg", metadata={"Date": None, "Creator": None}, bbox_inches="tight")
+    fig.clear()
+    _pyplot().close(fig)
+    text = buffer.getvalue()
+    return text[text.index("<svg"):]
+
+
+def cycle_figure(cycle) -> str:
+    """Speed trace with its phases (the study's Figure 1)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.2, 2.6))
+    ax.plot(cycle.time_s, m_s_to_kmh(cycle.speed_m_s), color="black", linewidth=0.8)
+    for k, phase in enumerate(cycle.phases):
+        if k % 2 == 1:
+            ax.axvspan(phase.start_s, phase.end_s, color="0.9", zorder=0)
+        ax.text((phase.start_s + phase.end_s) / 2, 1.02, phase.label or phase.name, ha="center", va="bottom",
+                transform=ax.get_xaxis_transform(), fontsize=8)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("speed [km/h]")
+    ax.set_xlim(0, cycle.duration_s)
+    ax.set_ylim(bottom=0)
+    return to_svg(fig)
+
+
+def gear_figure(traces: dict, window_s: tuple[float, float]) -> str:
+    """Gear engaged per schedule over a time window (the study's Figure 5)."""
+    plt = _pyplot()
+    names = list(traces)
+    fig, axes = plt.subplots(len(names), 1, figsize=(7.2, 1.0 + 0.9 * len(names)), sharex=True, squeeze=False)
+    for k, (ax, name) in enumerate(zip(axes[:, 0], names)):
+        tr = traces[name]
+        t = tr["time_s"]
+        mask = (t >= window_s[0]) & (t < window_s[1])
+        ax.step(t[mask], tr["gear"][mask], where="post", linewidth=1.0, **STYLES[k % len(STYLES)])
+        ax.set_ylabel(name, rotation=0, ha="right", va="center")
+        top = int(np.max(tr["gear"])) if len(tr["gear"]) else 1
+        ax.set_yticks(range(0, top + 1))
+        ax.set_ylim(-0.3, top + 0.3)
+        speed_ax = ax.twinx()
+        speed_ax.plot(t[mask], m_s_to_kmh(tr["speed_m_s"][mask]), color="0.6", linewidth=0.6)
+        speed_ax.set_ylim(bottom=0)
+        speed_ax.grid(False)
+        speed_ax.tick_params(labelsize=7, colors="0.4")
+    axes[-1, 0].set_xlabel("time [s]  (grey: speed [km/h], right axis; gear 0 = no gear engaged)")
+    return to_svg(fig)
+
+
+def engine_speed_figure(traces: dict, window_s: tuple[float, float]) -> str:
+    """Engine speed of every schedule over a time window (the study's Figure 9)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.2, 2.8))
+    for k, (name, tr) in enumerate(traces.items()):
+        t = tr["time_s"]
+        mask = (t >= window_s[0]) & (t < window_s[1])
+        ax.plot(t[mask], rad_s_to_rpm(tr["engine_speed_rad_s"][mask]), linewidth=1.0, label=name,
+                **STYLES[k % len(STYLES)])
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("engine speed [rpm]")
+    ax.legend(ncol=len(traces), fontsize=8, loc="upper left")
+    return to_svg(fig)
+
+
+def fuel_bar_figure(schedules: dict, phases: list) -> str:
+    """Fuel per phase for every schedule."""
+    plt = _pyplot()
+    names = list(schedules)
+    fig, ax = plt.subplots(figsize=(7.2, 2.6))
+    width = 0.8 / max(len(phases), 1)
+    hatches = ["", "//", "..", "xx"]
+    x = np.arange(len(names))
+    for j, phase in enumerate(phases):
+        values = [schedules[n].fuel_g[phase.name] for n in names]
+        bars = ax.bar(x + (j - (len(phases) - 1) / 2) * width, values, width, label=phase.label or phase.name,
+                      color=["0.35", "0.75", "0.55", "0.9"][j % 4], hatch=hatches[j % 4], edgecolor="black",
+                      linewidth=0.5)
+        ax.bar_label(bars, fmt="%.1f", fontsize=7)
+    ax.set_xticks(x, names)
+    ax.set_ylabel("fuel [g]")
+    ax.legend(fontsize=8)
+    return to_svg(fig)

@@ -1,0 +1,157 @@
+"""Shift schedules: which gear drives each interval of a cycle.
+
+Two kinds are built in (each registered as a shift-strategy plugin in
+:mod:`gsi_assess.builtins.strategies`):
+
+* ``r83`` — the standard (STD) schedule: the gear-change *times* prescribed by
+  UN/ECE R83 for the manual NEDC, applied to whatever trace is being driven
+  (the study applies them to the automatic-transmission trace);
+* ``speed_thresholds`` — an upshift speed per gear, downshift at that speed
+  minus a hysteresis, de-clutch points as in the baseline schedule.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .cycle import STANDSTILL_M_S, Clutch, DriveCycle
+from .units import kmh_to_m_s, m_s_to_kmh
+
+SPEED_TOLERANCE_M_S = 1e-9
+"""Speeds within this of a threshold count as reaching it, so that an upshift at
+exactly 50.0 km/h happens on a steady 50 km/h (the study's schedule C does)."""
+
+
+@dataclass(frozen=True, eq=False)
+class GearSequence:
+    """Gear per interval of a cycle, 0 where no gear drives the wheels."""
+
+    gear: np.ndarray
+    """Gear per interval, int8, 0…G."""
+    declutched: np.ndarray
+    """True where the schedule holds the clutch open or the gearbox in neutral
+    (standstill, de-clutched decelerations); these are the 'de-clutch points'
+    speed-threshold schedules keep from their baseline."""
+
+
+def resolve_prescription(gear: np.ndarray, clutch: np.ndarray) -> GearSequence:
+    """Turn prescribed per-interval gear and clutch states into a gear sequence.
+
+    A prescribed gear change (R83's 2-s operation) is modelled as an
+    instantaneous shift at its middle: the first half stays in the gear before,
+    the second half is in the gear after. The clutch-open time of a real shift
+    is not modelled; it is a fraction of a second and the trace being driven
+    (the automatic NEDC) has no plateau for it.
+    """
+    gear = gear.astype(np.int8).copy()
+    shifting = clutch == Clutch.SHIFTING
+    n = len(gear)
+    i = 0
+    while i < n:
+        if not shifting[i]:
+            i += 1
+            continue
+        j = i
+        while j < n and shifting[j]:
+            j += 1
+        before = int(gear[i - 1]) if i > 0 else 0
+        after = int(gear[j]) if j < n else before
+        mid = i + (j - i) // 2
+        gear[i:mid] = before
+        gear[mid:j] = after
+        i = j
+    declutched = (clutch == Clutch.NEUTRAL) | (clutch == Clutch.DISENGAGED)
+    gear[declutched] = 0
+    return GearSequence(gear=gear, declutched=declutched)
+
+
+def default_declutch(speed_m_s: np.ndarray, force_n: np.ndarray, idle_speed_per_road_speed_1st: float,
+                     idle_speed_rad_s: float) -> np.ndarray:
+    """De-clutch points for a trace that prescribes none.
+
+    Standstill, and decelerating (no traction) at road speeds where 1st gear
+    would pull the engine below idle: the clutch is opened there, as R83 asks
+    for "the speed at which the engine would idle".
+    """
+    standstill = speed_m_s <= STANDSTILL_M_S
+    below_idle = speed_m_s * idle_speed_per_road_speed_1st < idle_speed_rad_s
+    return standstill | ((force_n <= 0) & below_idle)
+
+
+def threshold_gears(
+    speed_m_s: np.ndarray,
+    upshift_m_s: np.ndarray,
+    hysteresis_m_s: float,
+    declutched: np.ndarray,
+) -> np.ndarray:
+    """Gear sequences of speed-threshold schedules, vectorised over schedules.
+
+    :param speed_m_s: mean speed of each interval [m/s], shape (N,).
+    :param upshift_m_s: upshift speeds into gears 2…G [m/s], shape (S, G−1) or (G−1,).
+    :param hysteresis_m_s: downshift happens below upshift − hysteresis [m/s].
+    :param declutched: intervals forced to no gear, shape (N,).
+    :returns: gears, int8, shape (S, N).
+
+    Each threshold is a two-level switch (turns on at v ≥ u, off at v < u − h,
+    else keeps its state); the gear is 1 + the number of switches that are on.
+    That equals a gear-by-gear upshift/downshift logic whenever the hysteresis
+    bands do not overlap, which the schedule validation guarantees.
+    """
+    thresholds = np.atleast_2d(upshift_m_s)
+    s, k = thresholds.shape
+    n = len(speed_m_s)
+    v = speed_m_s[None, None, :]
+    u = thresholds[:, :, None]
+    on = v >= u - SPEED_TOLERANCE_M_S
+    off = v < u - hysteresis_m_s - SPEED_TOLERANCE_M_S
+    event = np.where(on, 1, np.where(off, 0, -1)).astype(np.int8)
+    positions = np.where(event >= 0, np.arange(n)[None, None, :], 0)
+    last = np.maximum.accumulate(positions, axis=2)
+    state = np.take_along_axis(event, last, axis=2)
+    state = np.where(state < 0, 0, state)
+    gear = (1 + state.sum(axis=1)).astype(np.int8)
+    gear[:, declutched] = 0
+    return gear
+
+
+def upshift_speeds_kmh(gear: np.ndarray, speed_m_s: np.ndarray, standstill: np.ndarray) -> dict[int, list[float]]:
+    """Road speed [km/h] at every upshift, by the gear shifted into."""
+    from .simulate import shift_events
+
+    up, _ = shift_events(gear[None, :], standstill)
+    events: dict[int, list[float]] = {}
+    for i in np.flatnonzero(up[0]):
+        events.setdefault(int(gear[i]), []).append(float(m_s_to_kmh(speed_m_s[i])))
+    return dict(sorted(events.items()))
+
+
+def check_thresholds(upshift_kmh: list[float], hysteresis_kmh: float, gear_count: int) -> tuple[int, str] | None:
+    """Why a threshold schedule is invalid, as (index of the offending value, message), or None."""
+    if len(upshift_kmh) != gear_count - 1:
+        return -1, (f"needs {gear_count - 1} upshift speeds (into gears 2…{gear_count}) for this "
+                    f"{gear_count}-speed vehicle, got {len(upshift_kmh)}")
+    for i, value in enumerate(upshift_kmh):
+        if value <= 0:
+            return i, f"upshift speed into gear {i + 2} must be positive, got {value}"
+        if i > 0 and value - hysteresis_kmh <= upshift_kmh[i - 1]:
+            return i, (f"upshift speeds must rise by more than the hysteresis ({hysteresis_kmh} km/h): "
+                       f"gear {i + 2} at {value} km/h follows gear {i + 1} at {upshift_kmh[i - 1]} km/h")
+    return None
+
+
+def to_m_s(values_kmh) -> np.ndarray:
+    """km/h list → m/s array."""
+    return kmh_to_m_s(np.asarray(values_kmh, dtype=float))
+
+
+def standard_sequence(cycle: DriveCycle, reference: DriveCycle | None) -> GearSequence:
+    """The R83 schedule on ``cycle``: its own prescription, or ``reference``'s shift times."""
+    source = cycle if cycle.gear is not None else reference
+    if source is None or source.gear is None or source.clutch is None:
+        raise ValueError(f"cycle {cycle.name!r} prescribes no gear-change times")
+    if abs(source.duration_s - cycle.duration_s) > 1e-9:
+        raise ValueError(f"{source.name} ({source.duration_s:g} s) does not share the time base of {cycle.name}")
+    source = source.resample(cycle.hz)
+    return resolve_prescription(source.gear[:-1], source.clutch[:-1])

@@ -1,0 +1,48 @@
+"""Shared fixtures. Tests read the independent reference data in ../shared in place."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SHARED = REPO.parent / "shared"
+EXAMPLE = REPO / "examples" / "berlingo" / "dossier.yaml"
+
+
+@pytest.fixture(scope="session")
+def shared_data() -> Path:
+    """../shared/data, or skip when this checkout has no shared/ beside it."""
+    path = SHARED / "data"
+    if not path.is_dir():
+        pytest.skip(f"reference data not available: {path} is absent (tests compare against ../shared/data)")
+    return path
+
+
+@pytest.fixture(scope="session")
+def registry():
+    """The registry as a user gets it: built-ins plus installed entry points (the Berlingo plugin)."""
+    from gsi_assess.plugins import build_registry
+
+    reg = build_registry()
+    if "berlingo" not in reg.names("vehicle"):
+        pytest.fail("the example plugin gsi-assess-berlingo is not installed; run the README's test command")
+    return reg
+
+
+@pytest.fixture(scope="session")
+def example_outcome(registry):
+    """The example dossier, run once per session without writing files."""
+    from gsi_assess.pipeline import run_assessment
+
+    return run_assessment(EXAMPLE, registry=registry, write=False)
+
+
+@pytest.fixture
+def example_copy(tmp_path) -> Path:
+    """A private copy of the example dossier to edit."""
+    target = tmp_path / "dossier.yaml"
+    shutil.copy(EXAMPLE, target)
+    return target
