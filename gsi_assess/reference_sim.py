@@ -43,6 +43,7 @@ def simulate_per_sample(cycle: DriveCycle, vehicle, model, gears) -> dict:
         else:
             ratio = vehicle.gear_ratios[g - 1] * vehicle.final_drive_ratio
             omega = v / vehicle.wheel_radius_m * ratio
+            geared_omega = omega
             if g == 1 and omega < vehicle.min_drive_speed_rad_s:
                 omega = vehicle.min_drive_speed_rad_s
             slipping = g > 1 and traction and omega < vehicle.min_drive_speed_rad_s - 1e-9
@@ -62,7 +63,7 @@ def simulate_per_sample(cycle: DriveCycle, vehicle, model, gears) -> dict:
                 rate = 0.0 if omega >= vehicle.cutoff_speed_rad_s else model.idle_fuel_rate_kg_s
             over += omega > vehicle.max_speed_rad_s + 1e-9
             if last_engaged and g > last_engaged:
-                upshift_speeds.append(omega)
+                upshift_speeds.append(geared_omega)
             last_engaged = g
         fuel[phase_of[i]] += rate * dt
     return {

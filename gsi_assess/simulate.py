@@ -42,7 +42,10 @@ class GearFields:
     fuel_rate_kg_s: np.ndarray
     """Fuel rate [kg/s] in each gear."""
     engine_speed_rad_s: np.ndarray
-    """Engine speed [rad/s] in each gear (clutch slip in 1st included; idle in row 0)."""
+    """Engine speed [rad/s] in each gear (clutch slip included; idle in row 0)."""
+    geared_speed_rad_s: np.ndarray
+    """Engine speed the gear ratio alone gives, road speed × ratio [rad/s] (no slip; idle in row 0):
+    the speed drivability limits such as the post-upshift engine speed are judged on."""
     torque_nm: np.ndarray
     """Net engine torque [N·m] in each gear (0 in row 0)."""
     reserve_nm: np.ndarray
@@ -86,6 +89,7 @@ def gear_fields(cycle: DriveCycle, vehicle: Vehicle, model: VehicleModel) -> Gea
 
     fuel = np.empty((gears + 1, n))
     omega = np.empty((gears + 1, n))
+    geared = np.empty((gears + 1, n))
     torque = np.zeros((gears + 1, n))
     reserve = np.full((gears + 1, n), np.nan)
     low = np.zeros((gears + 1, n), dtype=bool)
@@ -94,6 +98,7 @@ def gear_fields(cycle: DriveCycle, vehicle: Vehicle, model: VehicleModel) -> Gea
 
     fuel[0] = idle_rate
     omega[0] = vehicle.idle_speed_rad_s
+    geared[0] = vehicle.idle_speed_rad_s
     # No gear engaged while the trace needs traction: the car cannot follow it.
     high[0] = traction
 
@@ -118,6 +123,7 @@ def gear_fields(cycle: DriveCycle, vehicle: Vehicle, model: VehicleModel) -> Gea
         overrun_rate = np.where(omega_g >= vehicle.cutoff_speed_rad_s, 0.0, idle_rate)
         fuel[g] = np.where(traction, traction_rate, np.where(standstill, idle_rate, overrun_rate))
         omega[g] = omega_g
+        geared[g] = np.where(standstill, vehicle.idle_speed_rad_s, wheel_omega)
         torque[g] = np.where(standstill, 0.0, torque_g)
         reserve[g] = np.where(traction, full - torque_g, np.nan)
         low[g] = lugging if g > 1 else False
@@ -127,6 +133,7 @@ def gear_fields(cycle: DriveCycle, vehicle: Vehicle, model: VehicleModel) -> Gea
     return GearFields(
         cycle=cycle, vehicle=vehicle, dt_s=cycle.dt_s, speed_m_s=speed, force_n=force,
         phase_index=cycle.interval_phase_index(), fuel_rate_kg_s=fuel, engine_speed_rad_s=omega,
+        geared_speed_rad_s=geared,
         torque_nm=torque, reserve_nm=reserve, below_min_speed=low, above_full_load=high,
         over_speed=over, traction=traction, standstill=standstill,
     )
@@ -208,7 +215,7 @@ def _evaluate_batch(fields: GearFields, gears: np.ndarray) -> BatchResult:
     gear_time = np.stack([(gears == g).sum(axis=1) for g in range(fields.gear_count + 1)], axis=1) * fields.dt_s
 
     up, down = shift_events(gears, fields.standstill)
-    omega = fields.engine_speed_rad_s[gears, cols]
+    omega = fields.geared_speed_rad_s[gears, cols]
     post = np.where(up, omega, np.inf).min(axis=1)
     post = np.where(np.isfinite(post), post, np.nan)
 
