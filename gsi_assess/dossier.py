@@ -195,6 +195,12 @@ class ScheduleSelector(BaseModel):
                                       "entry belong to the strategy.")
 
 
+class SearchSelector(BaseModel):
+    model_config = ConfigDict(extra="allow", frozen=True)
+    strategy: str = Field(description="Search strategy (a registered plugin name: grid, genetic, dp); the other "
+                                      "fields of this entry belong to the strategy.")
+
+
 class CycleEntry(Strict):
     name: str = Field(description="Registered cycle name, e.g. nedc_automatic (`gsi-assess cycle --list`).")
     hz: float = Field(10.0, gt=0, le=100, description="Simulation sampling rate [Hz] (the study: 10 Hz).")
@@ -242,6 +248,10 @@ class Dossier(Strict):
                                                        "Default: the lowest-fuel feasible schedule that meets "
                                                        "the constraints.")
     constraints: Constraints = Field(default_factory=Constraints, description="Drivability limits.")
+    search: list[SearchSelector] = Field(default_factory=list, description="Searches for the best schedule, run "
+                                                                           "in order; grid and genetic add their "
+                                                                           "chosen schedule to every cycle, dp "
+                                                                           "gives the optimality gaps.")
     outputs: Outputs = Field(default_factory=Outputs, description="What to write.")
 
     @model_validator(mode="after")

@@ -11,6 +11,7 @@ import hashlib
 import os
 import platform
 import shutil
+import sys
 import tempfile
 from dataclasses import dataclass, field
 from importlib.metadata import PackageNotFoundError, version
@@ -62,6 +63,8 @@ class Plan:
     """(selector, registry Entry, schedule object)"""
     writers: list = field(default_factory=list)
     """(name, registry Entry)"""
+    searches: list = field(default_factory=list)
+    """(registry Entry, validated params, field path, cycle name)"""
 
 
 @dataclass
@@ -122,6 +125,24 @@ def resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
         schedule = strategy.spec.build(sparams, ctx.at(where))
         plan.schedules.append((selector, strategy, schedule))
 
+    cycle_names = [c.name for c in d.cycles]
+    names = {s[0].name for s in plan.schedules}
+    for i, selector in enumerate(d.search):
+        where = f"search[{i}]"
+        strategy = registry.entry("search_strategy", selector.strategy, field=f"{where}.strategy", file=file)
+        sparams = validate(strategy.spec.params_model, selector.model_dump(), doc=doc, prefix=("search", i))
+        cycle_name = getattr(sparams, "cycle", None) or cycle_names[0]
+        if cycle_name not in cycle_names:
+            raise ctx.error(f"search cycle {cycle_name!r} is not one of the dossier's cycles "
+                            f"({', '.join(cycle_names)})", field=f"{where}.cycle")
+        chosen = getattr(sparams, "chosen_name", None)
+        if chosen is not None:
+            if chosen in names:
+                raise ctx.error(f"chosen_name {chosen!r} is already the name of a schedule",
+                                field=f"{where}.chosen_name", hint="pick another name, e.g. OPT")
+            names.add(chosen)
+        plan.searches.append((strategy, sparams, where, cycle_name))
+
     for i, name in enumerate(d.outputs.writers):
         plan.writers.append((name, registry.entry("report_writer", name, field=f"outputs.writers[{i}]", file=file)))
     return plan
@@ -138,20 +159,47 @@ def _none_if_nan(x) -> float | None:
     return None if not np.isfinite(x) else x
 
 
-def run_cycle(plan: Plan, entry, cycle_entry, where: str) -> tuple[CycleResult, dict]:
-    """Simulate every schedule of ``plan`` on one cycle."""
-    ctx = plan.context
+@dataclass
+class Prepared:
+    """One cycle of the dossier, ready to run schedules on."""
+
+    entry: Any
+    cycle: Any
+    fields: Any
+    baseline: Any
+    """Gear sequence of the baseline schedule."""
+
+
+def prepare_cycle(plan: Plan, index: int) -> Prepared:
+    """Load and resample cycle ``index`` of the dossier, compute its per-gear physics and its baseline."""
+    entry, cycle_entry, where = plan.cycles[index]
     cycle = cycle_entry.spec.load().resample(entry.hz)
     fields = gear_fields(cycle, plan.vehicle, plan.model)
     baseline_name = plan.loaded.dossier.baseline
-    sequences: dict[str, Any] = {}
-    order = sorted(plan.schedules, key=lambda s: s[0].name != baseline_name)
-    for selector, strategy, schedule in order:
-        i = next(k for k, s in enumerate(plan.schedules) if s[0] is selector)
-        sctx = ctx.at(f"schedules[{i}]", fields=fields, baseline_sequence=sequences.get(baseline_name))
-        sequences[selector.name] = schedule.gears(cycle, sctx)
+    k, (selector, strategy, schedule) = next((k, s) for k, s in enumerate(plan.schedules) if s[0].name == baseline_name)
+    baseline = schedule.gears(cycle, plan.context.at(f"schedules[{k}]", fields=fields, baseline_sequence=None))
+    return Prepared(entry=entry, cycle=cycle, fields=fields, baseline=baseline)
 
-    names = [s[0].name for s in plan.schedules]
+
+def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[CycleResult, dict]:
+    """Simulate every schedule of ``plan`` (and the ``extra`` ones a search chose) on one cycle.
+
+    :param extra: (name, strategy entry, schedule object) of schedules added by searches.
+    :param bound: (DpBoundResult, gear sequence) of a DP bound on this cycle, if one was computed.
+    """
+    ctx = plan.context
+    entry, cycle, fields = prepared.entry, prepared.cycle, prepared.fields
+    baseline_name = plan.loaded.dossier.baseline
+    all_schedules = [(sel.name, strategy, schedule, f"schedules[{k}]")
+                     for k, (sel, strategy, schedule) in enumerate(plan.schedules)]
+    all_schedules += [(name, strategy, schedule, "search") for name, strategy, schedule in extra]
+    sequences: dict[str, Any] = {baseline_name: prepared.baseline}
+    for name, strategy, schedule, where in all_schedules:
+        if name not in sequences:
+            sctx = ctx.at(where, fields=fields, baseline_sequence=prepared.baseline)
+            sequences[name] = schedule.gears(cycle, sctx)
+
+    names = [n for n, *_ in all_schedules]
     gears = np.stack([sequences[n].gear for n in names])
     batch = evaluate(fields, gears)
     phases = cycle.phases
@@ -161,9 +209,10 @@ def run_cycle(plan: Plan, entry, cycle_entry, where: str) -> tuple[CycleResult, 
     base_idx = names.index(baseline_name)
     up_all, down_all = shift_events(gears, fields.standstill)
     constraints = plan.loaded.dossier.constraints
+    bound_g = None if bound is None else bound[0].fuel_g["total"]
 
     results = {}
-    for k, (selector, strategy, schedule) in enumerate(plan.schedules):
+    for k, (name, strategy, schedule, _) in enumerate(all_schedules):
         fuel_g = batch.fuel_kg_by_phase[k] * G_PER_KG
         total_g = float(fuel_g.sum())
         base_g = batch.fuel_kg_by_phase[base_idx] * G_PER_KG
@@ -191,15 +240,17 @@ def run_cycle(plan: Plan, entry, cycle_entry, where: str) -> tuple[CycleResult, 
                 and r_min < constraints.min_torque_reserve_Nm:
             violations.append(f"torque reserve {r_min:.1f} N·m < {constraints.min_torque_reserve_Nm:g} N·m")
         ups = upshift_speeds_kmh(gears[k], fields.speed_m_s, fields.standstill)
-        results[selector.name] = ScheduleResult(
-            name=selector.name,
+        results[name] = ScheduleResult(
+            name=name,
             strategy=strategy.name,
+            origin="dossier" if k < len(plan.schedules) else "search",
             parameters=schedule.describe(),
             fuel_g=dict(zip(keys, map(float, per_phase))),
             fuel_l_per_100km={key: float(l / d * 100.0) for key, l, d in zip(keys, litres, dists)},
             co2_g_km=dict(zip(keys, map(float, co2))),
             saving_pct={key: float((b - s) / b * 100.0) for key, s, b in zip(keys, per_phase, base_phase)},
             co2_saving_g_km={key: float(b - s) for key, s, b in zip(keys, co2, co2_base)},
+            optimality_gap_pct=None if bound_g is None else float((total_g - bound_g) / bound_g * 100.0),
             gear_time_s={str(g): float(t) for g, t in enumerate(batch.gear_time_s[k])},
             shifts=Shifts(up=int(batch.upshifts[k]), down=int(batch.downshifts[k]),
                           total=int(batch.upshifts[k] + batch.downshifts[k]), by_phase=shifts_by_phase),
@@ -222,10 +273,45 @@ def run_cycle(plan: Plan, entry, cycle_entry, where: str) -> tuple[CycleResult, 
         samples=fields.intervals, start=entry.start, duration_s=cycle.duration_s,
         distance_km=total_km, max_speed_kmh=summary["max_speed_kmh"], microtrips=summary["microtrips"],
         phases=[PhaseInfo(**p) for p in summary["phases"]], baseline=baseline_name, schedules=results,
+        dp_bound_g=None if bound is None else bound[0].fuel_g,
     )
-    artefacts = {"cycle": cycle, "fields": fields,
-                 "traces": {n: trace(fields, sequences[n].gear) for n in names}}
+    traces = {n: trace(fields, sequences[n].gear) for n in names}
+    if bound is not None:
+        traces_bound = trace(fields, bound[1])
+    else:
+        traces_bound = None
+    artefacts = {"cycle": cycle, "fields": fields, "traces": traces, "dp_trace": traces_bound}
     return cycle_result, artefacts
+
+
+def run_searches(plan: Plan, prepared: dict[str, Prepared]) -> tuple[list, list, dict]:
+    """Run the dossier's searches; return their results, the schedules they chose, and DP bounds by cycle."""
+    from .builtins.strategies import ThresholdSchedule
+    from .search.common import SearchSetting
+
+    constraints = plan.loaded.dossier.constraints
+    results, extra, bounds = [], [], {}
+    thresholds = plan.registry.entry("shift_strategy", "speed_thresholds")
+    for entry, params, where, cycle_name in plan.searches:
+        p = prepared[cycle_name]
+        observed = upshift_speeds_kmh(p.baseline.gear, p.fields.speed_m_s, p.fields.standstill)
+        base_up = [observed[g][0] if g in observed else None for g in range(2, plan.vehicle.gear_count + 1)]
+        setting = SearchSetting(
+            cycle=p.cycle, fields=p.fields, vehicle=plan.vehicle, baseline_sequence=p.baseline,
+            baseline_upshift_kmh=base_up, min_post_upshift_rpm=constraints.min_post_upshift_rpm,
+            min_torque_reserve_nm=constraints.min_torque_reserve_Nm,
+            phase_names=[ph.name for ph in p.cycle.phases], progress=sys.stderr.isatty(),
+        )
+        result, extra_data = entry.spec.run(setting, params, where)
+        results.append(result)
+        chosen = getattr(params, "chosen_name", None)
+        best = getattr(result, "best", None)
+        if chosen and best is not None:
+            extra.append((chosen, thresholds, ThresholdSchedule(chosen, tuple(best.upshift_kmh),
+                                                                params.hysteresis_kmh, "baseline")))
+        if extra_data is not None:
+            bounds[cycle_name] = (result, extra_data)
+    return results, extra, bounds
 
 
 def _choose_gsi_schedule(plan: Plan, cycles: dict[str, CycleResult]) -> tuple[str | None, str]:
@@ -255,12 +341,18 @@ def _environment() -> dict[str, str]:
 
 
 def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
-    """Run every cycle; return the typed result and the artefacts report writers plot from."""
+    """Run searches and every cycle; return the typed result and the artefacts report writers plot from."""
+    prepared: dict[str, Prepared] = {}
+    for i, (entry, _, _) in enumerate(plan.cycles):
+        if entry.name not in prepared:
+            prepared[entry.name] = prepare_cycle(plan, i)
+    search_results, extra, bounds = run_searches(plan, prepared)
     cycles: dict[str, CycleResult] = {}
     artefacts: dict[str, dict] = {}
-    for entry, cycle_entry, where in plan.cycles:
+    for i, (entry, cycle_entry, where) in enumerate(plan.cycles):
         key = entry.name if entry.name not in cycles else f"{entry.name}@{entry.hz:g}Hz"
-        cycles[key], artefacts[key] = run_cycle(plan, entry, cycle_entry, where)
+        p = prepared[entry.name] if key == entry.name else prepare_cycle(plan, i)
+        cycles[key], artefacts[key] = run_cycle(plan, p, extra, bounds.get(entry.name) if key == entry.name else None)
     gsi, rule = _choose_gsi_schedule(plan, cycles)
 
     used: list[PluginUse] = []
@@ -283,6 +375,10 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         use(strategy)
     for _, writer in plan.writers:
         use(writer)
+    for entry, *_ in plan.searches:
+        use(entry)
+    if extra:
+        use(plan.registry.entry("shift_strategy", "speed_thresholds"))
 
     inputs = [InputFile(role="dossier", path=plan.loaded.path.name, sha256=plan.loaded.sha256)]
     for role, given, path in plan.context.inputs:
@@ -300,6 +396,7 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         gsi_schedule_rule=rule,
         constraints=d.constraints.model_dump(mode="json"),
         cycles=cycles,
+        search=search_results,
         plugins=used,
         environment=_environment(),
     )

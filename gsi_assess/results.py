@@ -7,7 +7,11 @@ the pipeline from the dossier; nothing here is a default result.
 
 from __future__ import annotations
 
+from typing import Annotated, Union
+
 from pydantic import BaseModel, ConfigDict, Field
+
+from .search.outcome import DpBoundResult, GeneticSearchResult, GridSearchResult
 
 FORMAT_NAME = "gsi-assess-results"
 FORMAT_VERSION = 1
@@ -50,6 +54,7 @@ class UpshiftSpeeds(Out):
 class ScheduleResult(Out):
     name: str = Field(description="Schedule name from the dossier.")
     strategy: str = Field(description="Shift strategy that produced it.")
+    origin: str = Field(description="'dossier' for the dossier's schedules, 'search' for one a search chose.")
     parameters: dict = Field(description="The schedule's definition (strategy-specific).")
     fuel_g: dict[str, float] = Field(description="Fuel used per phase and 'total' [g].")
     fuel_l_per_100km: dict[str, float] = Field(description="Fuel consumption per phase and 'total' [l/100 km].")
@@ -57,6 +62,8 @@ class ScheduleResult(Out):
     saving_pct: dict[str, float] = Field(description="Fuel saving against the baseline per phase and 'total' "
                                                      "[%]; positive = less fuel.")
     co2_saving_g_km: dict[str, float] = Field(description="CO2 saving against the baseline [g/km].")
+    optimality_gap_pct: float | None = Field(None, description="Total fuel above the DP bound of this cycle [%], "
+                                                               "where a dp search ran on it.")
     gear_time_s: dict[str, float] = Field(description="Time in each gear [s]; '0' = no gear engaged.")
     shifts: Shifts
     upshift_speeds: dict[str, UpshiftSpeeds] = Field(description="Observed road speeds at upshifts, by gear "
@@ -92,6 +99,11 @@ class CycleResult(Out):
     phases: list[PhaseInfo]
     baseline: str = Field(description="Baseline schedule name.")
     schedules: dict[str, ScheduleResult]
+    dp_bound_g: dict[str, float] | None = Field(None, description="Lowest fuel any gear sequence can reach on "
+                                                                  "this cycle, per phase and total [g] (dp search).")
+
+
+SearchResult = Annotated[Union[GridSearchResult, GeneticSearchResult, DpBoundResult], Field(discriminator="strategy")]
 
 
 class PluginUse(Out):
@@ -122,5 +134,7 @@ class AssessmentResult(Out):
     gsi_schedule_rule: str = Field(description="How the verdict's schedule was chosen.")
     constraints: dict
     cycles: dict[str, CycleResult]
+    search: list[SearchResult] = Field(default_factory=list, description="Results of the dossier's searches, "
+                                                                         "in order.")
     plugins: list[PluginUse] = Field(description="Plugins that supplied what this assessment used.")
     environment: dict[str, str] = Field(description="Versions of Python and the main dependencies.")

@@ -80,6 +80,26 @@ def default_declutch(speed_m_s: np.ndarray, force_n: np.ndarray, idle_speed_per_
     return standstill | ((force_n <= 0) & below_idle)
 
 
+def switch_states(speed_m_s: np.ndarray, thresholds_m_s: np.ndarray, hysteresis_m_s: float) -> np.ndarray:
+    """States of two-level switches over a speed trace, one switch per threshold.
+
+    A switch turns on at v ≥ u, off at v < u − h, and otherwise keeps its
+    state (off at the start).
+
+    :param speed_m_s: mean speed of each interval [m/s], shape (N,).
+    :param thresholds_m_s: switch-on speeds [m/s], any shape T.
+    :param hysteresis_m_s: switch-off happens below threshold − hysteresis [m/s].
+    :returns: bool array of shape T + (N,).
+    """
+    u = np.asarray(thresholds_m_s, dtype=float)[..., None]
+    v = speed_m_s
+    index = np.arange(v.shape[-1], dtype=np.int32)
+    # The state is that of the latest event: on if the last "reach u" came after the last "drop below u − h".
+    last_on = np.maximum.accumulate(np.where(v >= u - SPEED_TOLERANCE_M_S, index, -1), axis=-1)
+    last_off = np.maximum.accumulate(np.where(v < u - hysteresis_m_s - SPEED_TOLERANCE_M_S, index, -1), axis=-1)
+    return last_on > last_off
+
+
 def threshold_gears(
     speed_m_s: np.ndarray,
     upshift_m_s: np.ndarray,
@@ -94,23 +114,15 @@ def threshold_gears(
     :param declutched: intervals forced to no gear, shape (N,).
     :returns: gears, int8, shape (S, N).
 
-    Each threshold is a two-level switch (turns on at v ≥ u, off at v < u − h,
-    else keeps its state); the gear is 1 + the number of switches that are on.
-    That equals a gear-by-gear upshift/downshift logic whenever the hysteresis
-    bands do not overlap, which the schedule validation guarantees.
+    Each threshold is a two-level switch (:func:`switch_states`); the gear is
+    1 + the number of switches that are on. With rising thresholds whose
+    hysteresis bands do not overlap (the schedule validation guarantees it)
+    the switches are nested, so this is exactly a gear-by-gear
+    upshift/downshift logic — and the fuel of a schedule decomposes into a
+    sum of one term per threshold (:mod:`gsi_assess.search.problem`).
     """
     thresholds = np.atleast_2d(upshift_m_s)
-    s, k = thresholds.shape
-    n = len(speed_m_s)
-    v = speed_m_s[None, None, :]
-    u = thresholds[:, :, None]
-    on = v >= u - SPEED_TOLERANCE_M_S
-    off = v < u - hysteresis_m_s - SPEED_TOLERANCE_M_S
-    event = np.where(on, 1, np.where(off, 0, -1)).astype(np.int8)
-    positions = np.where(event >= 0, np.arange(n)[None, None, :], 0)
-    last = np.maximum.accumulate(positions, axis=2)
-    state = np.take_along_axis(event, last, axis=2)
-    state = np.where(state < 0, 0, state)
+    state = switch_states(speed_m_s, thresholds, hysteresis_m_s)
     gear = (1 + state.sum(axis=1)).astype(np.int8)
     gear[:, declutched] = 0
     return gear

@@ -30,6 +30,10 @@ class VehicleSpec:
     name: str
     load: Callable[[], dict]
     description: str = ""
+    truth_engine: Callable[[], Any] | None = None
+    """Optional: returns the engine the vehicle's data were generated from (for the virtual
+    dynamometer and known-truth tests): an object with ``fuel_rate_kg_s(omega, torque)``,
+    ``full_load_net_torque_nm(omega)`` and ``idle_fuel_rate_kg_s()``."""
 
 
 @dataclass(frozen=True)

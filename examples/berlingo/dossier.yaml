@@ -52,5 +52,19 @@ schedules:
 constraints:
   min_post_upshift_rpm: 1100   # the study's lowest limit (schedule C)
 
+search:
+  # The study's exhaustive search: upshift points moved in 50 rpm steps from 500 rpm below to
+  # 200 rpm above the baseline (its Table 3 STD column), plus the exact optimum of a 0.1 km/h grid.
+  - strategy: grid
+    center_kmh: [15.1, 32.7, 50.1, 68.5]
+    step_rpm: 50
+    below_rpm: 500
+    above_rpm: 200
+    fine_step_kmh: 0.1
+    chosen_name: OPT
+  # The lowest fuel any gear sequence can reach under the same limits: every schedule's optimality gap.
+  - strategy: dp
+    min_dwell_s: 1.0
+
 outputs:
   writers: [json, html]

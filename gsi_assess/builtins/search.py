@@ -1,10 +1,39 @@
-"""Built-in search strategies (none yet: see issue 4)."""
+"""Built-in search strategies: ``grid``, ``genetic`` (NSGA-II) and the ``dp`` bound."""
 
 from __future__ import annotations
 
 from gsi_assess import hookimpl
+from gsi_assess.specs import SearchStrategySpec
+
+
+def _grid(setting, params, field):
+    from gsi_assess.search.grid import run_grid
+
+    return run_grid(setting, params, field), None
+
+
+def _genetic(setting, params, field):
+    from gsi_assess.search.genetic import run_genetic
+
+    return run_genetic(setting, params, field), None
+
+
+def _dp(setting, params, field):
+    from gsi_assess.search.dp import run_dp
+
+    return run_dp(setting, params, field)
 
 
 @hookimpl
 def gsi_assess_search_strategies():
-    return []
+    from gsi_assess.search.dp import DpParams
+    from gsi_assess.search.genetic import GeneticParams
+    from gsi_assess.search.grid import GridParams
+
+    return [
+        SearchStrategySpec("grid", GridParams, _grid, "exhaustive grid of upshift points (the study's), plus the "
+                                                      "exact optimum of a fine grid"),
+        SearchStrategySpec("genetic", GeneticParams, _genetic, "multi-objective NSGA-II (pymoo) over continuous "
+                                                               "upshift speeds"),
+        SearchStrategySpec("dp", DpParams, _dp, "dynamic-programming lower bound on fuel over all gear sequences"),
+    ]

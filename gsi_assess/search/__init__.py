@@ -1,0 +1,1 @@
+"""Searching for the best shift schedule: grid, genetic (NSGA-II) and a dynamic-programming bound."""

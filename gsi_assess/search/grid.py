@@ -1,0 +1,255 @@
+"""The ``grid`` strategy: the study's exhaustive search, and the exact optimum of a fine grid.
+
+Candidate upshift points per gear are the baseline's, moved in ``step_rpm``
+steps of engine speed from ``below_rpm`` under to ``above_rpm`` over it (the
+study: 50 rpm, 500 below, 200 above). The steps are in the engine speed of
+the gear shifted *into*, i.e. of the post-upshift engine speed the study's
+drivability constraint is written in: that is what reproduces the study's
+OPT (Table 8: 68.5 → 48.1 km/h into 5th is 490 rpm of 5th-gear engine speed
+for the Berlingo, 610 rpm of 4th).
+Every combination is evaluated from per-threshold tables
+(:class:`~gsi_assess.search.problem.ThresholdProblem`): a lookup and an
+addition per schedule. The fine grid (``fine_step_kmh``) is far too large to
+enumerate; because fuel is a sum of per-threshold terms and the only
+coupling is between neighbouring thresholds (rising speeds), its optimum is
+found exactly by dynamic programming along the gear chain.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from ..errors import UserError
+from ..units import KMH_PER_M_S
+from .common import SearchSetting, found, rising, simulate_thresholds
+from .outcome import FineGridResult, GridSearchResult
+from .pareto import pareto_indices
+
+ENUMERATION_BLOCK = 1 << 20
+"""Schedules evaluated per block; bounds memory for grids of any size."""
+
+INFEASIBLE_PENALTY_KG = 1.0e3
+"""Cost of one infeasible interval in the fine-grid optimisation: far above any fuel difference."""
+
+DRIVABILITY_METRIC = ("mean torque reserve [N·m] over the intervals under positive traction (higher is more "
+                      "drivable); it decomposes per threshold like fuel, so it is exact on every schedule")
+
+
+class GridParams(BaseModel):
+    """Exhaustive search over discretised upshift points."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    strategy: Literal["grid"] = "grid"
+    cycle: str | None = Field(None, description="Cycle to search on (default: the dossier's first).")
+    center_kmh: list[float] | None = Field(None, description="Upshift speeds into gears 2…G the grid is centred "
+                                                             "on [km/h]; default: the baseline's first observed "
+                                                             "upshift speeds.")
+    step_rpm: float = Field(50.0, gt=0, description="Step of the upshift points in post-upshift engine speed "
+                                                   "[rpm] (study: 50).")
+    above_rpm: float = Field(200.0, ge=0, description="Range above the centre [rpm] (study: 200).")
+    below_rpm: float = Field(500.0, ge=0, description="Range below the centre [rpm] (study: 500).")
+    hysteresis_kmh: float = Field(0.5, ge=0, description="Downshift below upshift speed minus this [km/h].")
+    fine_step_kmh: float | None = Field(0.1, gt=0, description="Step of the fine grid whose exact optimum is "
+                                                               "also found [km/h]; null to skip.")
+    chosen_name: str = Field("OPT", min_length=1, description="Name under which the chosen schedule is "
+                                                              "simulated and reported beside the others.")
+
+    @model_validator(mode="after")
+    def _range(self):
+        if self.above_rpm + self.below_rpm == 0:
+            raise ValueError("the search range is empty: above_rpm and below_rpm are both 0")
+        if self.above_rpm + self.below_rpm < self.step_rpm:
+            raise ValueError(f"the range (above_rpm + below_rpm = {self.above_rpm + self.below_rpm:g} rpm) is "
+                             f"smaller than one step_rpm ({self.step_rpm:g} rpm)")
+        return self
+
+
+def grid_candidates(setting: SearchSetting, params: GridParams, center_kmh: list[float]) -> list[np.ndarray]:
+    """Candidate upshift speeds [m/s] per gear switch."""
+    offsets = np.arange(-params.below_rpm, params.above_rpm + 1e-9, params.step_rpm)
+    out = []
+    for k, center in enumerate(center_kmh):
+        speeds = center / KMH_PER_M_S + offsets / setting.rpm_per_m_s(k + 2)
+        out.append(speeds[speeds > 0])
+    return out
+
+
+def _center(setting: SearchSetting, params: GridParams, field: str) -> tuple[list[float], str]:
+    gears = setting.vehicle.gear_count
+    if params.center_kmh is not None:
+        if len(params.center_kmh) != gears - 1:
+            raise UserError(f"center_kmh needs {gears - 1} upshift speeds (gears 2…{gears}), got "
+                            f"{len(params.center_kmh)}", field=f"{field}.center_kmh")
+        return list(params.center_kmh), "given in the dossier (center_kmh)"
+    base = setting.baseline_upshift_kmh
+    if base is None or len(base) != gears - 1 or any(v is None for v in base):
+        raise UserError("the baseline does not upshift into every gear on this cycle, so the grid has no centre",
+                        field=f"{field}.center_kmh", hint="give center_kmh: upshift speeds into gears 2…G")
+    return list(base), "the baseline's first observed upshift speed into each gear"
+
+
+def run_grid(setting: SearchSetting, params: GridParams, field: str = "search") -> GridSearchResult:
+    problem = setting.problem(params.hysteresis_kmh)
+    center, center_source = _center(setting, params, field)
+    candidates = grid_candidates(setting, params, center)
+    if any(len(c) == 0 for c in candidates):
+        raise UserError("a gear has no candidate upshift speed above 0 km/h", field=field,
+                        hint="reduce below_rpm or raise center_kmh")
+    h = problem.hysteresis_m_s
+    tables = [problem.tables(k, c) for k, c in enumerate(candidates)]
+    shape = tuple(len(c) for c in candidates)
+    total = int(np.prod(shape))
+    k_count = len(shape)
+
+    # Minimum torque reserve per gear from (lower, upper) switch pairs.
+    pair = []
+    for gear in range(1, k_count + 2):
+        lower = candidates[gear - 2] if gear >= 2 else None
+        upper = candidates[gear - 1] if gear <= k_count else None
+        pair.append(problem.gear_mask_pairs(gear, lower, upper))
+
+    limit_post = setting.min_post_upshift_rad_s
+    limit_reserve = setting.min_torque_reserve_nm
+    kept = {"index": [], "fuel": [], "reserve": [], "post": [], "minres": []}
+    rejected = {"not_rising": 0, "post_upshift_speed": 0, "infeasible_samples": 0, "torque_reserve": 0}
+    viable = 0
+    for start in range(0, total, ENUMERATION_BLOCK):
+        flat = np.arange(start, min(total, start + ENUMERATION_BLOCK))
+        idx = np.unravel_index(flat, shape)
+        u = np.stack([candidates[k][idx[k]] for k in range(k_count)], axis=1)
+        fuel = problem.constant_fuel_kg_by_phase[None, :] + sum(tables[k].fuel_kg_by_phase[idx[k]] for k in range(k_count))
+        infeasible = problem.constant_infeasible + sum(tables[k].infeasible[idx[k]] for k in range(k_count))
+        reserve = (problem.constant_reserve_sum + sum(tables[k].reserve_sum_nm_intervals[idx[k]]
+                                                      for k in range(k_count))) / max(problem.traction_intervals, 1)
+        post = np.min(np.stack([tables[k].post_upshift_rad_s[idx[k]] for k in range(k_count)]), axis=0)
+        minres = pair[0][0, idx[0]]
+        for gear in range(2, k_count + 1):
+            minres = np.minimum(minres, pair[gear - 1][idx[gear - 2], idx[gear - 1]])
+        minres = np.minimum(minres, pair[k_count][idx[k_count - 1], 0])
+
+        ok_rising = rising(u, h)
+        ok_post = post >= limit_post - 1e-9
+        ok_feasible = infeasible == 0
+        ok_reserve = np.ones(len(flat), bool) if limit_reserve is None else minres >= limit_reserve
+        rejected["not_rising"] += int((~ok_rising).sum())
+        rejected["post_upshift_speed"] += int((~ok_post).sum())
+        rejected["infeasible_samples"] += int((~ok_feasible).sum())
+        rejected["torque_reserve"] += int((~ok_reserve).sum())
+        ok = ok_rising & ok_post & ok_feasible & ok_reserve
+        viable += int(ok.sum())
+        kept["index"].append(flat[ok])
+        kept["fuel"].append(fuel[ok])
+        kept["reserve"].append(reserve[ok])
+        kept["post"].append(post[ok])
+        kept["minres"].append(minres[ok])
+        if setting.progress and total > 4 * ENUMERATION_BLOCK:
+            print(f"\rgrid: {min(total, start + ENUMERATION_BLOCK):,} / {total:,} schedules", end="",
+                  file=sys.stderr, flush=True)
+    if setting.progress and total > 4 * ENUMERATION_BLOCK:
+        print(file=sys.stderr)
+
+    if viable == 0:
+        raise UserError(
+            f"no schedule of the grid meets the constraints ({total} candidates: "
+            + ", ".join(f"{v} fail {k.replace('_', ' ')}" for k, v in rejected.items() if v) + ")",
+            field=field, hint="widen the range, relax constraints.min_post_upshift_rpm, or check center_kmh")
+
+    index = np.concatenate(kept["index"])
+    fuel = np.concatenate(kept["fuel"])
+    reserve = np.concatenate(kept["reserve"])
+    post = np.concatenate(kept["post"])
+    minres = np.concatenate(kept["minres"])
+    fuel_total = fuel.sum(axis=1)
+
+    def describe(i):
+        idx = np.unravel_index(index[i], shape)
+        u = np.array([candidates[k][idx[k]] for k in range(k_count)])
+        return found(setting, u, fuel[i], reserve[i], post[i], minres[i])
+
+    best_i = int(np.lexsort((index, fuel_total))[0])
+    front = pareto_indices(fuel_total, reserve)
+    fine = run_fine_grid(setting, problem, params, candidates, float(fuel_total[best_i])) \
+        if params.fine_step_kmh else None
+
+    return GridSearchResult(
+        cycle=setting.cycle.name,
+        center_kmh=[float(c) for c in center],
+        center_source=center_source,
+        step_rpm=params.step_rpm, above_rpm=params.above_rpm, below_rpm=params.below_rpm,
+        candidates_per_gear=[[float(round(v * KMH_PER_M_S, 6)) for v in c] for c in candidates],
+        candidates=total, viable=viable, rejected=rejected,
+        drivability_metric=DRIVABILITY_METRIC,
+        best=describe(best_i),
+        pareto=[describe(int(i)) for i in front],
+        fine=fine,
+    )
+
+
+def run_fine_grid(setting: SearchSetting, problem, params: GridParams, coarse: list[np.ndarray],
+                  coarse_best_kg: float) -> FineGridResult:
+    """Exact optimum over a fine grid of upshift speeds by dynamic programming along the gear chain."""
+    step_kmh = params.fine_step_kmh
+    h = problem.hysteresis_m_s
+    grids_kmh = []
+    for c in coarse:
+        lo = np.floor(c.min() * KMH_PER_M_S / step_kmh)
+        hi = np.ceil(c.max() * KMH_PER_M_S / step_kmh)
+        grids_kmh.append(np.round(np.arange(lo, hi + 0.5) * step_kmh, 9))
+    grids = [g / KMH_PER_M_S for g in grids_kmh]
+    costs = []
+    tables = []
+    for k, g in enumerate(grids):
+        t = problem.tables(k, g)
+        cost = t.fuel_kg_by_phase.sum(axis=1) + INFEASIBLE_PENALTY_KG * t.infeasible
+        cost = np.where(t.post_upshift_rad_s >= setting.min_post_upshift_rad_s - 1e-9, cost, np.inf)
+        costs.append(cost)
+        tables.append(t)
+
+    value = costs[0].copy()
+    back = []
+    for k in range(1, len(grids)):
+        prefix_min = np.minimum.accumulate(value)
+        prefix_arg = np.zeros(len(value), dtype=np.int64)
+        best = 0
+        for i in range(len(value)):  # running argmin, first index on ties
+            if value[i] < value[best]:
+                best = i
+            prefix_arg[i] = best
+        allowed = np.searchsorted(grids[k - 1], grids[k] - h - 1e-9, side="left")  # previous speeds < u_k − h
+        prev_value = np.where(allowed > 0, prefix_min[np.maximum(allowed - 1, 0)], np.inf)
+        back.append(np.where(allowed > 0, prefix_arg[np.maximum(allowed - 1, 0)], -1))
+        value = costs[k] + prev_value
+    combos = float(np.prod([float(len(g)) for g in grids]))
+    ignores = ["constraints.min_torque_reserve_Nm (checked afterwards)"] if setting.min_torque_reserve_nm else []
+    if not np.isfinite(value).any():
+        return FineGridResult(step_kmh=params.fine_step_kmh, candidates_per_gear=[len(g) for g in grids],
+                              combinations=combos, best=None, verified_fuel_g=None, gain_over_coarse_g=None,
+                              ignores=ignores)
+    j = int(np.argmin(value))
+    chosen = [j]
+    for k in range(len(grids) - 1, 0, -1):
+        j = int(back[k - 1][j])
+        chosen.append(j)
+    chosen.reverse()
+    u = np.array([grids[k][i] for k, i in enumerate(chosen)])
+    fuel = problem.constant_fuel_kg_by_phase + sum(tables[k].fuel_kg_by_phase[i] for k, i in enumerate(chosen))
+    infeasible = problem.constant_infeasible + sum(int(tables[k].infeasible[i]) for k, i in enumerate(chosen))
+    if infeasible:
+        return FineGridResult(step_kmh=params.fine_step_kmh, candidates_per_gear=[len(g) for g in grids],
+                              combinations=combos, best=None, verified_fuel_g=None, gain_over_coarse_g=None,
+                              ignores=ignores)
+    reserve = (problem.constant_reserve_sum + sum(tables[k].reserve_sum_nm_intervals[i]
+                                                  for k, i in enumerate(chosen))) / max(problem.traction_intervals, 1)
+    post = min(tables[k].post_upshift_rad_s[i] for k, i in enumerate(chosen))
+    best = found(setting, u, fuel, reserve, post)
+    best.upshift_kmh = [float(grids_kmh[k][i]) for k, i in enumerate(chosen)]
+    verified = simulate_thresholds(setting, problem, u)
+    return FineGridResult(
+        step_kmh=params.fine_step_kmh, candidates_per_gear=[len(g) for g in grids], combinations=combos,
+        best=best, verified_fuel_g=verified, gain_over_coarse_g=coarse_best_kg * 1000.0 - best.fuel_g["total"],
+        ignores=ignores,
+    )
