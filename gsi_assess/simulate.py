@@ -220,12 +220,16 @@ def _evaluate_batch(fields: GearFields, gears: np.ndarray) -> BatchResult:
     post = np.where(np.isfinite(post), post, np.nan)
 
     reserve = fields.reserve_nm[gears, cols]
-    reserve = np.where(fields.traction[None, :] & (gears > 0), reserve, np.nan)
-    with np.errstate(all="ignore"):
-        has = np.isfinite(reserve).any(axis=1)
-        r_min = np.where(has, np.nanmin(np.where(has[:, None], reserve, 0.0), axis=1), np.nan)
-        r_p5 = np.where(has, np.nanpercentile(np.where(has[:, None], reserve, 0.0), 5, axis=1), np.nan)
-        r_mean = np.where(has, np.nanmean(np.where(has[:, None], reserve, 0.0), axis=1), np.nan)
+    valid = fields.traction[None, :] & (gears > 0) & np.isfinite(reserve)
+    r_min = np.full(s, np.nan)
+    r_p5 = np.full(s, np.nan)
+    r_mean = np.full(s, np.nan)
+    for i in range(s):  # per row: np.nanpercentile over a whole batch is far slower than this
+        values = reserve[i, valid[i]]
+        if values.size:
+            r_min[i] = values.min()
+            r_p5[i] = np.percentile(values, 5)
+            r_mean[i] = values.mean()
 
     return BatchResult(
         fuel_kg_by_phase=fuel_by_phase,

@@ -118,5 +118,63 @@ def fuel_bar_figure(schedules: dict, phases: list) -> str:
         ax.bar_label(bars, fmt="%.1f", fontsize=7)
     ax.set_xticks(x, names)
     ax.set_ylabel("fuel [g]")
-    ax.legend(fontsize=8)
+    ax.set_ylim(0, ax.get_ylim()[1] * 1.25)  # room for the legend above the bars
+    ax.legend(fontsize=8, loc="upper center", ncol=len(phases))
+    return to_svg(fig)
+
+
+def pareto_figure(searches: list, schedules: dict) -> str:
+    """Fuel against drivability: the searches' Pareto fronts and the assessed schedules (study Figure 11)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.2, 3.4))
+    markers = {"grid": ("-", "o", "0.2"), "genetic": ("--", "^", "#1f5fa8")}
+    for search in searches:
+        if getattr(search, "pareto", None):
+            line, marker, colour = markers.get(search.strategy, ("-", ".", "0.5"))
+            ax.plot([p.fuel_g["total"] for p in search.pareto], [p.mean_reserve_Nm for p in search.pareto],
+                    linestyle=line, marker=marker, markersize=2.5, linewidth=0.8, color=colour,
+                    label=f"Pareto front ({search.strategy})")
+    for k, (name, s) in enumerate(schedules.items()):
+        if s.torque_reserve.mean_Nm is None:
+            continue
+        ax.plot(s.fuel_g["total"], s.torque_reserve.mean_Nm, marker="s" if s.origin == "search" else "D",
+                markersize=6, markerfacecolor="white", markeredgecolor="black", linestyle="none")
+        ax.annotate(name, (s.fuel_g["total"], s.torque_reserve.mean_Nm), textcoords="offset points",
+                    xytext=(5, 4), fontsize=8)
+    ax.set_xlabel("fuel over the cycle [g]")
+    ax.set_ylabel("mean torque reserve under traction [N·m]")
+    ax.legend(fontsize=8, loc="lower right")
+    return to_svg(fig)
+
+
+def bsfc_figure(model, vehicle, traces: dict, gear: int = 3, every: int = 5) -> str:
+    """BSFC map in engine speed × net torque from one gear's surface, full-load curve, and the
+    operating points of some schedules (the study's Figures 3 and 10)."""
+    plt = _pyplot()
+    omega = np.linspace(vehicle.min_drive_speed_rad_s, vehicle.max_speed_rad_s, 120)
+    top = float(np.max(vehicle.full_load.torque_nm))
+    torque = np.linspace(top * 0.03, top, 100)
+    om, tq = np.meshgrid(omega, torque)
+    k = vehicle.engine_speed_per_road_speed(gear)
+    force = tq * vehicle.overall_ratio(gear) / vehicle.wheel_radius_m
+    fuel = model.fuel_rate_kg_s(gear, om / k, force)
+    bsfc = fuel * 3.6e9 / (om * tq)
+    bsfc = np.where(tq <= vehicle.full_load(om), bsfc, np.nan)
+    fig, ax = plt.subplots(figsize=(7.2, 3.8))
+    levels = np.unique(np.round(np.nanpercentile(bsfc, [2, 10, 25, 40, 55, 70, 85, 95]), -1))
+    cs = ax.contour(rad_s_to_rpm(om), tq, bsfc, levels=levels, colors="0.45", linewidths=0.7)
+    ax.clabel(cs, fmt="%.0f", fontsize=7)
+    ax.plot(rad_s_to_rpm(vehicle.full_load.speed_rad_s), vehicle.full_load.torque_nm, color="black", linewidth=1.2,
+            label="full load")
+    styles = [dict(marker="o", markerfacecolor="black", markeredgecolor="black"),
+              dict(marker="o", markerfacecolor="white", markeredgecolor="#c0392b"),
+              dict(marker="^", markerfacecolor="white", markeredgecolor="#1f5fa8")]
+    for i, (name, tr) in enumerate(traces.items()):
+        mask = (tr["gear"] > 0) & (tr["torque_nm"] > 0)
+        ax.plot(rad_s_to_rpm(tr["engine_speed_rad_s"][mask][::every]), tr["torque_nm"][mask][::every],
+                linestyle="none", markersize=2.2, label=name, **styles[i % len(styles)])
+    ax.set_xlabel("engine speed [rpm]")
+    ax.set_ylabel("net engine torque [N·m]")
+    ax.set_ylim(0, top * 1.05)
+    ax.legend(fontsize=8, loc="upper right")
     return to_svg(fig)

@@ -43,14 +43,21 @@ def environment() -> jinja2.Environment:
     return env
 
 
-def figure_set(result: AssessmentResult, artefacts: dict) -> dict[str, dict[str, Markup]]:
+def figure_set(result: AssessmentResult, artefacts: dict, plan) -> dict[str, dict[str, Markup]]:
     """Every figure of every cycle as inline SVG."""
     out = {}
     for key, cycle_result in result.cycles.items():
         art = artefacts[key]
         cycle = art["cycle"]
         window = FIRST_ECE_S if cycle.name.startswith("nedc") else (0.0, min(cycle.duration_s, 400.0))
+        searches = [sr for sr in result.search if sr.cycle == cycle.name]
+        chosen = [s.name for s in cycle_result.schedules.values() if s.origin == "search"]
+        compare = {n: art["traces"][n] for n in [cycle_result.baseline, result.gsi_schedule, *chosen]
+                   if n and n in art["traces"]}
         out[key] = {
+            "pareto": Markup(figures.pareto_figure(searches, cycle_result.schedules))
+            if any(getattr(sr, "pareto", None) for sr in searches) else None,
+            "bsfc": Markup(figures.bsfc_figure(plan.model, plan.vehicle, compare)),
             "cycle": Markup(figures.cycle_figure(cycle)),
             "gears": Markup(figures.gear_figure(art["traces"], window)),
             "engine_speed": Markup(figures.engine_speed_figure(art["traces"], window)),
@@ -71,7 +78,7 @@ def render_html(result: AssessmentResult, context: dict, *, for_pdf: bool = Fals
     return template.render(
         r=result,
         css=Markup(css),
-        figures=figure_set(result, context["artefacts"]),
+        figures=figure_set(result, context["artefacts"], plan),
         command=reproduce_command(plan),
         for_pdf=for_pdf,
         gear_count=plan.vehicle.gear_count,

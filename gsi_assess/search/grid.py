@@ -92,6 +92,36 @@ def _center(setting: SearchSetting, params: GridParams, field: str) -> tuple[lis
     return list(base), "the baseline's first observed upshift speed into each gear"
 
 
+def reserve_pair_tables(problem, candidates: list[np.ndarray]) -> list[np.ndarray]:
+    """Minimum torque reserve of each gear for every pair of neighbouring candidate thresholds."""
+    k_count = len(candidates)
+    pair = []
+    for gear in range(1, k_count + 2):
+        lower = candidates[gear - 2] if gear >= 2 else None
+        upper = candidates[gear - 1] if gear <= k_count else None
+        pair.append(problem.gear_mask_pairs(gear, lower, upper))
+    return pair
+
+
+def evaluate_block(problem, tables, pair, candidates: list[np.ndarray], flat: np.ndarray) -> dict[str, np.ndarray]:
+    """Metrics of the grid schedules with flat indices ``flat`` (C-order over the candidate lists)."""
+    k_count = len(candidates)
+    shape = tuple(len(c) for c in candidates)
+    idx = np.unravel_index(flat, shape)
+    u = np.stack([candidates[k][idx[k]] for k in range(k_count)], axis=1)
+    fuel = problem.constant_fuel_kg_by_phase[None, :] + sum(tables[k].fuel_kg_by_phase[idx[k]] for k in range(k_count))
+    infeasible = problem.constant_infeasible + sum(tables[k].infeasible[idx[k]] for k in range(k_count))
+    reserve = (problem.constant_reserve_sum + sum(tables[k].reserve_sum_nm_intervals[idx[k]]
+                                                  for k in range(k_count))) / max(problem.traction_intervals, 1)
+    post = np.min(np.stack([tables[k].post_upshift_rad_s[idx[k]] for k in range(k_count)]), axis=0)
+    min_reserve = pair[0][0, idx[0]]
+    for gear in range(2, k_count + 1):
+        min_reserve = np.minimum(min_reserve, pair[gear - 1][idx[gear - 2], idx[gear - 1]])
+    min_reserve = np.minimum(min_reserve, pair[k_count][idx[k_count - 1], 0])
+    return {"upshift_m_s": u, "fuel": fuel, "infeasible": infeasible, "mean_reserve": reserve, "post": post,
+            "min_reserve": min_reserve}
+
+
 def run_grid(setting: SearchSetting, params: GridParams, field: str = "search") -> GridSearchResult:
     problem = setting.problem(params.hysteresis_kmh)
     center, center_source = _center(setting, params, field)
@@ -105,12 +135,7 @@ def run_grid(setting: SearchSetting, params: GridParams, field: str = "search") 
     total = int(np.prod(shape))
     k_count = len(shape)
 
-    # Minimum torque reserve per gear from (lower, upper) switch pairs.
-    pair = []
-    for gear in range(1, k_count + 2):
-        lower = candidates[gear - 2] if gear >= 2 else None
-        upper = candidates[gear - 1] if gear <= k_count else None
-        pair.append(problem.gear_mask_pairs(gear, lower, upper))
+    pair = reserve_pair_tables(problem, candidates)
 
     limit_post = setting.min_post_upshift_rad_s
     limit_reserve = setting.min_torque_reserve_nm
@@ -119,22 +144,11 @@ def run_grid(setting: SearchSetting, params: GridParams, field: str = "search") 
     viable = 0
     for start in range(0, total, ENUMERATION_BLOCK):
         flat = np.arange(start, min(total, start + ENUMERATION_BLOCK))
-        idx = np.unravel_index(flat, shape)
-        u = np.stack([candidates[k][idx[k]] for k in range(k_count)], axis=1)
-        fuel = problem.constant_fuel_kg_by_phase[None, :] + sum(tables[k].fuel_kg_by_phase[idx[k]] for k in range(k_count))
-        infeasible = problem.constant_infeasible + sum(tables[k].infeasible[idx[k]] for k in range(k_count))
-        reserve = (problem.constant_reserve_sum + sum(tables[k].reserve_sum_nm_intervals[idx[k]]
-                                                      for k in range(k_count))) / max(problem.traction_intervals, 1)
-        post = np.min(np.stack([tables[k].post_upshift_rad_s[idx[k]] for k in range(k_count)]), axis=0)
-        minres = pair[0][0, idx[0]]
-        for gear in range(2, k_count + 1):
-            minres = np.minimum(minres, pair[gear - 1][idx[gear - 2], idx[gear - 1]])
-        minres = np.minimum(minres, pair[k_count][idx[k_count - 1], 0])
-
-        ok_rising = rising(u, h)
-        ok_post = post >= limit_post - 1e-9
-        ok_feasible = infeasible == 0
-        ok_reserve = np.ones(len(flat), bool) if limit_reserve is None else minres >= limit_reserve
+        block = evaluate_block(problem, tables, pair, candidates, flat)
+        ok_rising = rising(block["upshift_m_s"], h)
+        ok_post = block["post"] >= limit_post - 1e-9
+        ok_feasible = block["infeasible"] == 0
+        ok_reserve = np.ones(len(flat), bool) if limit_reserve is None else block["min_reserve"] >= limit_reserve
         rejected["not_rising"] += int((~ok_rising).sum())
         rejected["post_upshift_speed"] += int((~ok_post).sum())
         rejected["infeasible_samples"] += int((~ok_feasible).sum())
@@ -142,10 +156,10 @@ def run_grid(setting: SearchSetting, params: GridParams, field: str = "search") 
         ok = ok_rising & ok_post & ok_feasible & ok_reserve
         viable += int(ok.sum())
         kept["index"].append(flat[ok])
-        kept["fuel"].append(fuel[ok])
-        kept["reserve"].append(reserve[ok])
-        kept["post"].append(post[ok])
-        kept["minres"].append(minres[ok])
+        kept["fuel"].append(block["fuel"][ok])
+        kept["reserve"].append(block["mean_reserve"][ok])
+        kept["post"].append(block["post"][ok])
+        kept["minres"].append(block["min_reserve"][ok])
         if setting.progress and total > 4 * ENUMERATION_BLOCK:
             print(f"\rgrid: {min(total, start + ENUMERATION_BLOCK):,} / {total:,} schedules", end="",
                   file=sys.stderr, flush=True)

@@ -13,8 +13,12 @@ no gear whatever the schedule and enter the constant. The minimum
 post-upshift engine speed into gear k+1 depends on u_k alone; the minimum
 torque reserve in gear k depends on the pair (u_k−1, u_k).
 
-Everything is computed exactly, not approximated: the search tests compare
-it, schedule for schedule, with the plain per-sample simulation.
+The identity needs nested switches (s_k+1 on ⇒ s_k on), which rising
+thresholds with non-overlapping hysteresis bands guarantee; the searches
+keep only such schedules (others are counted as "not rising" and their
+numbers are never used). Within that, everything is exact, not
+approximated: the search tests compare it, schedule for schedule, with the
+plain per-sample simulation.
 """
 
 from __future__ import annotations
