@@ -181,6 +181,13 @@ def build_parser() -> argparse.ArgumentParser:
                 continue  # extension not part of this build
             raise
         module.register_cli(sub)
+    try:
+        from .rerun import rerun_from_attachments
+        from .signing.cli import set_rerun_callback
+
+        set_rerun_callback(rerun_from_attachments)
+    except ModuleNotFoundError:
+        pass
     return parser
 
 

@@ -215,9 +215,43 @@ class Constraints(Strict):
                                                                   "allowed under traction [N·m].")
 
 
+class StatisticsSection(Strict):
+    confidence: float = Field(0.95, gt=0.5, lt=1.0, description="Confidence level for significance and "
+                                                                "confidence intervals [-] (default 0.95).")
+    test: Literal["student", "welch"] = Field("student", description="Two-tailed unpaired t-test: 'student' "
+                                                                     "(pooled variance, the study's) or 'welch'.")
+
+
+class SigningSection(Strict):
+    """How report.pdf is signed (PAdES B-B). The key's passphrase never comes from the dossier."""
+
+    test_pki: str | None = Field(None, description="Folder (relative to the dossier) of a TEST root CA and "
+                                                   "signing key, created on first use if absent "
+                                                   "(`gsi-assess keygen`); reports signed with it say so.")
+    pkcs12: str | None = Field(None, description="PKCS#12 file with the authority's key and certificate chain.")
+    key: str | None = Field(None, description="PEM private key (with `certificate`).")
+    certificate: str | None = Field(None, description="PEM signing certificate (with `key`).")
+    chain: list[str] = Field(default_factory=list, description="PEM certificates of the chain up to the root.")
+    passphrase_env: str = Field("GSI_ASSESS_KEY_PASSPHRASE", description="Environment variable holding the "
+                                                                        "key's passphrase (else a prompt on a "
+                                                                        "terminal).")
+    reason: str = Field("GSI efficacy assessment report", description="Reason recorded in the signature.")
+    location: str = Field("", description="Location recorded in the signature (default: assessment.place).")
+
+    @model_validator(mode="after")
+    def _one_key(self):
+        given = [name for name in ("test_pki", "pkcs12", "key") if getattr(self, name)]
+        if len(given) != 1:
+            raise ValueError("give exactly one of test_pki, pkcs12, or key + certificate")
+        if self.key and not self.certificate:
+            raise ValueError("`key` needs `certificate`")
+        return self
+
+
 class Outputs(Strict):
     writers: list[str] = Field(default_factory=lambda: ["json", "html"],
-                               description="Report writers to run (registered plugin names).")
+                               description="Report writers to run (registered plugin names): json, html, pdf.")
+    signing: SigningSection | None = Field(None, description="Signature of report.pdf; required by the pdf writer.")
 
 
 def _vehicle_tag(value: Any) -> str:
@@ -252,6 +286,10 @@ class Dossier(Strict):
                                                                            "in order; grid and genetic add their "
                                                                            "chosen schedule to every cycle, dp "
                                                                            "gives the optimality gaps.")
+    measurements: dict | None = Field(None, description="Measured Type 1 tests (see the measurements reference "
+                                                        "below): individual tests and/or published summaries.")
+    statistics: StatisticsSection = Field(default_factory=StatisticsSection,
+                                          description="How measured tests are compared.")
     outputs: Outputs = Field(default_factory=Outputs, description="What to write.")
 
     @model_validator(mode="after")

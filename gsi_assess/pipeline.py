@@ -65,6 +65,9 @@ class Plan:
     """(name, registry Entry)"""
     searches: list = field(default_factory=list)
     """(registry Entry, validated params, field path, cycle name)"""
+    measurements: Any = None
+    """Validated measurements section, if any."""
+    measurements_cycle: str | None = None
 
 
 @dataclass
@@ -143,9 +146,31 @@ def resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
             names.add(chosen)
         plan.searches.append((strategy, sparams, where, cycle_name))
 
+    if d.measurements is not None:
+        from .measurements import parse_measurements
+
+        try:
+            plan.measurements = parse_measurements(d.measurements)
+        except UserError as exc:
+            raise ctx.error(exc.message, field=exc.field or "measurements", hint=exc.hint) from None
+        nedc_like = [c.name for c, entry, _ in plan.cycles
+                     if {"part1", "part2"} <= {p.name for p in _phases_of(entry)}]
+        if not nedc_like:
+            raise ctx.error("measurements are given per part1/part2, but no cycle of the dossier has those phases",
+                            field="measurements", hint="add the NEDC (nedc_automatic) to cycles")
+        plan.measurements_cycle = nedc_like[0]
+
+    if "pdf" in d.outputs.writers and d.outputs.signing is None:
+        raise ctx.error("the pdf writer signs its report, so it needs outputs.signing",
+                        field=f"outputs.writers[{d.outputs.writers.index('pdf')}]",
+                        hint="add outputs.signing (e.g. test_pki: keys)")
     for i, name in enumerate(d.outputs.writers):
         plan.writers.append((name, registry.entry("report_writer", name, field=f"outputs.writers[{i}]", file=file)))
     return plan
+
+
+def _phases_of(cycle_entry):
+    return cycle_entry.spec.load().phases
 
 
 def _phase_dict(values, phases, total) -> dict[str, float]:
@@ -326,6 +351,28 @@ def _choose_gsi_schedule(plan: Plan, cycles: dict[str, CycleResult]) -> tuple[st
     return best.name, f"lowest-fuel candidate on {first.name} that is feasible and within the constraints"
 
 
+def assess_measured(plan: Plan, cycles: dict[str, CycleResult], extra: list):
+    """Statistics of the measured tests and the model's validation against them (None, None without tests)."""
+    if plan.measurements is None:
+        return None, None
+    from .measurements import assess_measurements, validate_model
+
+    d = plan.loaded.dossier
+    cycle = cycles[plan.measurements_cycle]
+    distances = {p.name: p.distance_km for p in cycle.phases}
+    distances["total"] = cycle.distance_km
+    names = [s[0].name for s in plan.schedules] + [name for name, *_ in extra]
+    try:
+        measured = assess_measurements(plan.measurements, fuel=plan.vehicle.fuel, baseline=d.baseline,
+                                       schedule_names=names, phase_distance_km=distances,
+                                       confidence=d.statistics.confidence, welch=d.statistics.test == "welch")
+    except UserError as exc:
+        raise plan.context.error(exc.message, field=exc.field or "measurements", hint=exc.hint) from None
+    simulated = {name: s.fuel_g for name, s in cycle.schedules.items()}
+    validation = validate_model(simulated, measured, baseline=d.baseline)
+    return measured, validation
+
+
 def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
@@ -354,6 +401,7 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         p = prepared[entry.name] if key == entry.name else prepare_cycle(plan, i)
         cycles[key], artefacts[key] = run_cycle(plan, p, extra, bounds.get(entry.name) if key == entry.name else None)
     gsi, rule = _choose_gsi_schedule(plan, cycles)
+    measured, validation = assess_measured(plan, cycles, extra)
 
     used: list[PluginUse] = []
     seen = set()
@@ -397,6 +445,9 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         constraints=d.constraints.model_dump(mode="json"),
         cycles=cycles,
         search=search_results,
+        measurements=measured,
+        measurements_cycle=plan.measurements_cycle if measured is not None else None,
+        validation=validation,
         plugins=used,
         environment=_environment(),
     )
@@ -419,8 +470,9 @@ def write_outputs(plan: Plan, result: AssessmentResult, artefacts: dict, outdir:
     staging = Path(tempfile.mkdtemp(prefix=".gsi-staging-", dir=outdir))
     try:
         names: list[str] = []
+        shared = {"plan": plan, "artefacts": artefacts}  # writers may cache work here (e.g. figures)
         for name, writer in plan.writers:
-            names.extend(writer.spec.write(result, staging, {"plan": plan, "artefacts": artefacts}))
+            names.extend(writer.spec.write(result, staging, shared))
         final = []
         for name in names:
             target = outdir / name

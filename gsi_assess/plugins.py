@@ -31,6 +31,7 @@ from .errors import PluginNotFound
 
 BUILTIN_PLUGINS = (
     "gsi_assess.builtins.cycles",
+    "gsi_assess.builtins.more_cycles",
     "gsi_assess.builtins.models",
     "gsi_assess.builtins.strategies",
     "gsi_assess.builtins.search",

@@ -106,6 +106,25 @@ class CycleResult(Out):
 SearchResult = Annotated[Union[GridSearchResult, GeneticSearchResult, DpBoundResult], Field(discriminator="strategy")]
 
 
+class MeasuredStats(Out):
+    n: int = Field(description="Number of repeats.")
+    mean_g: float = Field(description="Mean fuel used [g].")
+    sd_g: float = Field(description="Sample standard deviation [g].")
+    cv_pct: float = Field(description="Coefficient of variation [%].")
+    sem_g: float = Field(description="Standard error of the mean [g].")
+    saving_pct: float = Field(description="Saving against the baseline's mean [%] (0 for the baseline).")
+    saving_ci_pct: list[float] | None = Field(description="Confidence interval of the saving [%] (low, high).")
+    p_value: float | None = Field(description="Two-tailed unpaired t-test p-value against the baseline.")
+    significant: bool | None = Field(description="p below 1 − confidence.")
+    test: str | None = Field(description="Name of the t-test used.")
+    repeats_for_80pct_power: int | None = Field(description="Repeats per schedule needed to detect the observed "
+                                                            "saving at 80 % power.")
+    co2_g_km: float = Field(description="CO2 [g/km].")
+    co2_saving_g_km: float = Field(description="CO2 saving against the baseline [g/km].")
+    co2_saving_pct: float = Field(description="CO2 saving against the baseline [%].")
+    co2_source: str = Field(description="'bag' (measured CO2) or 'fuel' (from the fuel's carbon).")
+
+
 class PluginUse(Out):
     kind: str
     name: str
@@ -136,5 +155,11 @@ class AssessmentResult(Out):
     cycles: dict[str, CycleResult]
     search: list[SearchResult] = Field(default_factory=list, description="Results of the dossier's searches, "
                                                                          "in order.")
+    measurements: dict[str, dict[str, dict[str, MeasuredStats]]] | None = Field(
+        None, description="Statistics of the measured tests: [start][phase][schedule].")
+    measurements_cycle: str | None = Field(None, description="Cycle whose phase distances turn measured fuel into "
+                                                             "g CO2/km and that the validation compares with.")
+    validation: dict | None = Field(None, description="Simulated against measured fuel: per-schedule errors, the "
+                                                      "trendline measured = a·simulated + b, corrected predictions.")
     plugins: list[PluginUse] = Field(description="Plugins that supplied what this assessment used.")
     environment: dict[str, str] = Field(description="Versions of Python and the main dependencies.")

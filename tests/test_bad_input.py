@@ -94,7 +94,7 @@ def test_unknown_strategy_lists_installed_strategies(example_copy, capsys):
 
 
 def test_unknown_writer_is_named(example_copy, capsys):
-    _edit(example_copy, "writers: [json, html]", "writers: [json, htm]")
+    _edit(example_copy, "writers: [json, html, pdf]", "writers: [json, htm, pdf]")
     message = _run_bad(example_copy, capsys)
     assert "outputs.writers[1]" in message and "unknown report writer 'htm'" in message
 

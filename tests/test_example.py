@@ -58,36 +58,45 @@ def test_litres_per_100_km_use_the_fuel_density(example_outcome):
     assert s.fuel_l_per_100km["total"] == pytest.approx(s.fuel_g["total"] / 835.0 / km * 100, rel=1e-12)
 
 
-def test_run_writes_results_and_report_and_says_where(tmp_path, capsys):
+@pytest.fixture(scope="module")
+def example_run(tmp_path_factory):
+    """The example run through the command line once: results.json, report.html, signed report.pdf."""
+    import contextlib
+    import io
+
     from conftest import EXAMPLE
 
-    out = tmp_path / "OUT"
-    assert main([str(EXAMPLE), "-o", str(out)]) == 0
-    printed = capsys.readouterr().out
-    assert (out / "results.json").is_file() and (out / "report.html").is_file()
+    out = tmp_path_factory.mktemp("example") / "OUT"
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        code = main([str(EXAMPLE), "-o", str(out)])
+    return code, out, printed.getvalue()
+
+
+def test_run_writes_results_and_reports_and_says_where(example_run):
+    code, out, printed = example_run
+    assert code == 0
     assert str(out / "results.json") in printed
-    assert sorted(p.name for p in out.iterdir()) == ["report.html", "results.json"]
+    assert sorted(p.name for p in out.iterdir()) == ["report.html", "report.pdf", "results.json"]
 
 
-def test_report_has_cycle_and_gear_figures_for_every_schedule(tmp_path):
-    from conftest import EXAMPLE
-
-    out = tmp_path / "OUT"
-    assert main([str(EXAMPLE), "-o", str(out)]) == 0
+def test_report_has_cycle_and_gear_figures_for_every_schedule(example_run):
+    _, out, _ = example_run
     html = (out / "report.html").read_text()
-    assert html.count("<svg") >= 4
+    assert html.count("data:image/svg+xml;base64,") >= 4
     assert "Figure 1.2 – Gear engaged per schedule" in html
     for name in ("STD", "A", "B", "C"):
         assert f"<td>{name}</td>" in html
     assert "SYNTHETIC" in html
 
 
-def test_same_dossier_twice_gives_byte_identical_results(tmp_path):
-    from conftest import EXAMPLE
-
-    first, second = tmp_path / "one", tmp_path / "two"
-    assert main([str(EXAMPLE), "-o", str(first)]) == 0
-    assert main([str(EXAMPLE), "-o", str(second)]) == 0
+def test_same_dossier_twice_gives_byte_identical_results(example_copy):
+    # The PDF is left out here: its signature carries the signing time, so only results and HTML are compared.
+    text = example_copy.read_text().replace("writers: [json, html, pdf]", "writers: [json, html]")
+    example_copy.write_text(text)
+    first, second = example_copy.parent / "one", example_copy.parent / "two"
+    assert main([str(example_copy), "-o", str(first)]) == 0
+    assert main([str(example_copy), "-o", str(second)]) == 0
     assert (first / "results.json").read_bytes() == (second / "results.json").read_bytes()
     assert (first / "report.html").read_bytes() == (second / "report.html").read_bytes()
 

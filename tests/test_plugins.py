@@ -85,8 +85,15 @@ def test_entry_point_plugin_is_discovered_and_used_by_a_dossier(tmp_path):
     assert {(r["kind"], r["name"], r["version"]) for r in ours} == {
         ("cycle", "test_ramp", "1.2.3"), ("shift_strategy", "fixed_gear", "1.2.3")}
 
-    dossier = EXAMPLE.read_text().replace("name: nedc_automatic", "name: test_ramp").replace(
-        "    strategy: r83", "    strategy: fixed_gear\n    gear: 2").replace("hz: 10", "hz: 2")
+    import yaml
+
+    dossier = yaml.safe_load(EXAMPLE.read_text())
+    dossier["cycles"] = [{"name": "test_ramp", "hz": 2}]
+    dossier["schedules"][0] = {"name": "STD", "strategy": "fixed_gear", "gear": 2}
+    for section in ("search", "measurements"):
+        dossier.pop(section, None)
+    dossier["outputs"] = {"writers": ["json"]}
+    dossier = yaml.safe_dump(dossier, sort_keys=False)
     path = tmp_path / "dossier.yaml"
     path.write_text(dossier)
     run = _cli([str(path), "-o", str(tmp_path / "OUT")], site, tmp_path)

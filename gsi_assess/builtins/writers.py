@@ -18,9 +18,16 @@ def _write_html(result, staging, context):
     return write_html(result, staging, context)
 
 
+def _write_pdf(result, staging, context):
+    from gsi_assess.report.pdf_report import write_pdf
+
+    return write_pdf(result, staging, context)
+
+
 @hookimpl
 def gsi_assess_report_writers():
     return [
         ReportWriterSpec("json", _write_json, "results.json: every computed figure, machine-readable"),
         ReportWriterSpec("html", _write_html, "report.html: the engineer's report with tables and figures"),
+        ReportWriterSpec("pdf", _write_pdf, "report.pdf: the same report, inputs embedded, signed (PAdES B-B)"),
     ]

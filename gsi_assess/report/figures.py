@@ -29,8 +29,9 @@ def _pyplot():
 
     plt.rcParams.update({
         "svg.hashsalt": "gsi-assess",  # stable element ids → byte-identical SVG
-        "svg.fonttype": "path",
+        "svg.fonttype": "none",  # text as <text>: far fewer nodes for renderers than glyph paths
         "font.size": 9,
+        "font.family": "DejaVu Sans",
         "axes.grid": True,
         "grid.alpha": 0.3,
     })
@@ -40,7 +41,9 @@ def _pyplot():
 def to_svg(fig) -> str:
     """The figure as SVG text without the XML prolog, for inlining in HTML."""
     buffer = io.StringIO()
-    fig.savefig(buffer, format="svg", metadata={"Date": None, "Creator": None}, bbox_inches="tight")
+    # Dense scatter layers are rasterised (rasterized=True on the artist) at this resolution;
+    # lines, axes and text stay vector.
+    fig.savefig(buffer, format="svg", metadata={"Date": None, "Creator": None}, bbox_inches="tight", dpi=200)
     fig.clear()
     _pyplot().close(fig)
     text = buffer.getvalue()
@@ -133,7 +136,7 @@ def pareto_figure(searches: list, schedules: dict) -> str:
             line, marker, colour = markers.get(search.strategy, ("-", ".", "0.5"))
             ax.plot([p.fuel_g["total"] for p in search.pareto], [p.mean_reserve_Nm for p in search.pareto],
                     linestyle=line, marker=marker, markersize=2.5, linewidth=0.8, color=colour,
-                    label=f"Pareto front ({search.strategy})")
+                    label=f"Pareto front ({search.strategy})", rasterized=True)
     for k, (name, s) in enumerate(schedules.items()):
         if s.torque_reserve.mean_Nm is None:
             continue
@@ -172,9 +175,46 @@ def bsfc_figure(model, vehicle, traces: dict, gear: int = 3, every: int = 5) -> 
     for i, (name, tr) in enumerate(traces.items()):
         mask = (tr["gear"] > 0) & (tr["torque_nm"] > 0)
         ax.plot(rad_s_to_rpm(tr["engine_speed_rad_s"][mask][::every]), tr["torque_nm"][mask][::every],
-                linestyle="none", markersize=2.2, label=name, **styles[i % len(styles)])
+                linestyle="none", markersize=2.2, label=name, rasterized=True, **styles[i % len(styles)])
     ax.set_xlabel("engine speed [rpm]")
     ax.set_ylabel("net engine torque [N·m]")
     ax.set_ylim(0, top * 1.05)
     ax.legend(fontsize=8, loc="upper right")
+    return to_svg(fig)
+
+
+def validation_figure(validation: dict) -> str:
+    """Measured against simulated total fuel with ±SEM bars and the trendline (study Figure 6)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(5.6, 3.6))
+    start = validation["starts"][0]
+    rows = [(name, v["total"]) for name, v in validation["errors"][start].items() if "total" in v]
+    xs = [r["simulated_g"] for _, r in rows]
+    ys = [r["measured_g"] for _, r in rows]
+    ax.errorbar(xs, ys, yerr=[r["measured_sem_g"] for _, r in rows], fmt="D", color="black", markersize=4,
+                markerfacecolor="white", capsize=3, linewidth=0.8)
+    for (name, r) in rows:
+        ax.annotate(name, (r["simulated_g"], r["measured_g"]), textcoords="offset points", xytext=(5, -10), fontsize=8)
+    line = validation.get("trendline")
+    if line:
+        span = np.linspace(min(xs) - 2, max(xs) + 2, 10)
+        ax.plot(span, line["a"] * span + line["b"], color="#1f5fa8", linewidth=0.9, linestyle="--",
+                label=f"y = {line['a']:.3f}x + {line['b']:.1f} (R² = {line['r2']:.3f})")
+        ax.legend(fontsize=8, loc="upper left")
+    ax.set_xlabel("simulated fuel [g]")
+    ax.set_ylabel("measured fuel [g]")
+    return to_svg(fig)
+
+
+def cumulative_figure(trace: dict, dt_s: float, bags: list[tuple[float, float]], name: str) -> str:
+    """Cumulative simulated fuel over the cycle and the measured bag values at the end of each part (Figure 8)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.2, 2.8))
+    cumulative = np.cumsum(trace["fuel_rate_kg_s"]) * dt_s * 1000.0
+    ax.plot(trace["time_s"] + dt_s, cumulative, color="black", linewidth=1.0, label=f"simulated, {name}")
+    ax.plot([t for t, _ in bags], [g for _, g in bags], "o", markerfacecolor="white", markeredgecolor="#c0392b",
+            markersize=6, label=f"measured bags (mean), {name}")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("cumulative fuel [g]")
+    ax.legend(fontsize=8, loc="upper left")
     return to_svg(fig)

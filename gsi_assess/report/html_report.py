@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import base64
 import shlex
 from decimal import ROUND_HALF_UP, Decimal
 from pathlib import Path
 
 import jinja2
-from markupsafe import Markup
+from markupsafe import Markup, escape
 
 from ..resources import data_dir
 from ..results import AssessmentResult
@@ -43,6 +44,13 @@ def environment() -> jinja2.Environment:
     return env
 
 
+def _img(svg: str, alt: str) -> Markup:
+    """An SVG figure as an <img> with a data: URI: renderers treat it as one image, not as thousands of
+    styled DOM nodes (WeasyPrint styles inline SVG through the whole HTML cascade, which is slow)."""
+    data = base64.b64encode(svg.encode("utf-8")).decode("ascii")
+    return Markup(f'<img class="figure" alt="{escape(alt)}" src="data:image/svg+xml;base64,{data}">')
+
+
 def figure_set(result: AssessmentResult, artefacts: dict, plan) -> dict[str, dict[str, Markup]]:
     """Every figure of every cycle as inline SVG."""
     out = {}
@@ -55,32 +63,58 @@ def figure_set(result: AssessmentResult, artefacts: dict, plan) -> dict[str, dic
         compare = {n: art["traces"][n] for n in [cycle_result.baseline, result.gsi_schedule, *chosen]
                    if n and n in art["traces"]}
         out[key] = {
-            "pareto": Markup(figures.pareto_figure(searches, cycle_result.schedules))
+            "pareto": _img(figures.pareto_figure(searches, cycle_result.schedules), "Pareto front")
             if any(getattr(sr, "pareto", None) for sr in searches) else None,
-            "bsfc": Markup(figures.bsfc_figure(plan.model, plan.vehicle, compare)),
-            "cycle": Markup(figures.cycle_figure(cycle)),
-            "gears": Markup(figures.gear_figure(art["traces"], window)),
-            "engine_speed": Markup(figures.engine_speed_figure(art["traces"], window)),
-            "fuel": Markup(figures.fuel_bar_figure(cycle_result.schedules, cycle.phases)),
+            "bsfc": _img(figures.bsfc_figure(plan.model, plan.vehicle, compare), "engine operating points"),
+            "cycle": _img(figures.cycle_figure(cycle), "speed trace"),
+            "gears": _img(figures.gear_figure(art["traces"], window), "gears per schedule"),
+            "engine_speed": _img(figures.engine_speed_figure(art["traces"], window), "engine speed per schedule"),
+            "fuel": _img(figures.fuel_bar_figure(cycle_result.schedules, cycle.phases), "fuel per phase"),
             "window": window,
         }
+    if result.validation and result.validation.get("starts"):
+        key = result.measurements_cycle
+        art = artefacts[key]
+        cycle = art["cycle"]
+        base = result.baseline
+        start = result.validation["starts"][0]
+        measured = result.measurements[start]
+        bags, running = [], 0.0
+        for phase in cycle.phases:
+            if phase.name in measured and base in measured[phase.name]:
+                running += measured[phase.name][base].mean_g
+                bags.append((phase.end_s, running))
+        out[key]["validation"] = _img(figures.validation_figure(result.validation), "simulated against measured")
+        out[key]["cumulative"] = _img(figures.cumulative_figure(art["traces"][base], cycle.dt_s, bags, base),
+                                      "cumulative fuel")
     return out
+
+
+def _figures(result: AssessmentResult, context: dict) -> dict:
+    """The figures, drawn once per run and shared by the HTML and PDF writers."""
+    if "figures" not in context:
+        context["figures"] = figure_set(result, context["artefacts"], context["plan"])
+    return context["figures"]
 
 
 def reproduce_command(plan) -> str:
     return "gsi-assess " + shlex.quote(plan.loaded.path.name)
 
 
-def render_html(result: AssessmentResult, context: dict, *, for_pdf: bool = False) -> str:
+def render_html(result: AssessmentResult, context: dict, *, for_pdf: bool = False, manifest: dict | None = None,
+                signer=None) -> str:
     plan = context["plan"]
     template = environment().get_template("report.html.j2")
     css = (data_dir("templates") / "report.css").read_text(encoding="utf-8")
     return template.render(
         r=result,
         css=Markup(css),
-        figures=figure_set(result, context["artefacts"], plan),
+        figures=_figures(result, context),
         command=reproduce_command(plan),
         for_pdf=for_pdf,
+        manifest=manifest,
+        signer=None if signer is None else {"subject": signer.common_name, "test": signer.is_test},
+        signing=plan.loaded.dossier.outputs.signing,
         gear_count=plan.vehicle.gear_count,
     )
 

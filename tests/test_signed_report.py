@@ -1,0 +1,143 @@
+"""The signed type-approval report: PAdES signature, offline verification, embedded inputs, fail-closed output."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import shutil
+import subprocess
+
+import pytest
+
+from gsi_assess.cli import main
+
+
+@pytest.fixture(scope="module")
+def signed(tmp_path_factory):
+    from conftest import EXAMPLE
+
+    folder = tmp_path_factory.mktemp("signed")
+    dossier = folder / "dossier.yaml"
+    shutil.copy(EXAMPLE, dossier)
+    with contextlib.redirect_stdout(io.StringIO()):
+        assert main([str(dossier), "-o", str(folder / "OUT")]) == 0
+    return folder / "OUT" / "report.pdf", folder / "keys" / "root.pem"
+
+
+def _verify(capsys, *args):
+    code = main(["verify", *map(str, args)])
+    out = capsys.readouterr()
+    return code, out.out + out.err
+
+
+def test_example_creates_its_test_key_on_first_use(signed):
+    pdf, root = signed
+    assert root.is_file() and (root.parent / "PASSPHRASE-TEST-ONLY.txt").is_file()
+
+
+def test_gsi_assess_verify_accepts_the_example_report(signed, capsys):
+    pdf, root = signed
+    code, out = _verify(capsys, pdf, "--trust", root)
+    assert code == 0, out
+    assert "VERIFIED" in out and "TEST key" in out and "covers the whole file" in out
+
+
+def test_pdfsig_reports_a_valid_signature(signed):
+    pdf, _ = signed
+    if shutil.which("pdfsig") is None:
+        pytest.skip("poppler's pdfsig is not installed (apt-get install poppler-utils)")
+    out = subprocess.run(["pdfsig", str(pdf)], capture_output=True, text=True).stdout
+    assert "Signature is Valid" in out and "Total document signed" in out
+
+
+def test_dossier_and_results_are_embedded(signed):
+    from gsi_assess.signing.verify import extract_attachments
+
+    pdf, _ = signed
+    files = extract_attachments(pdf.read_bytes())
+    assert {"dossier.yaml", "results.json"} <= set(files)
+    assert files["results.json"] == (pdf.parent / "results.json").read_bytes()
+
+
+def test_verify_rerun_reproduces_the_results(signed, capsys):
+    pdf, root = signed
+    code, out = _verify(capsys, pdf, "--trust", root, "--rerun")
+    assert code == 0, out
+    assert "results identical" in out
+
+
+def test_a_flipped_byte_is_rejected(signed, tmp_path, capsys):
+    pdf, root = signed
+    data = bytearray(pdf.read_bytes())
+    data[len(data) // 3] ^= 0x01
+    bad = tmp_path / "tampered.pdf"
+    bad.write_bytes(bytes(data))
+    code, out = _verify(capsys, bad, "--trust", root)
+    assert code == 3 and "VERIFIED" not in out.replace("NOT VERIFIED", "")
+
+
+def test_appended_bytes_are_rejected(signed, tmp_path, capsys):
+    pdf, root = signed
+    bad = tmp_path / "appended.pdf"
+    bad.write_bytes(pdf.read_bytes() + b"\n%extra\n")
+    code, out = _verify(capsys, bad, "--trust", root)
+    assert code == 3 and ("after the signed range" in out or "whole file" in out)
+
+
+def test_another_root_is_rejected(signed, tmp_path, capsys):
+    from gsi_assess.signing.keys import create_test_pki
+
+    pdf, _ = signed
+    other = create_test_pki(tmp_path / "other")
+    code, out = _verify(capsys, pdf, "--trust", other.root_cert)
+    assert code == 3
+
+
+FAILING_WRITER = '''
+from gsi_assess import hookimpl
+from gsi_assess.specs import ReportWriterSpec
+
+def _boom(result, staging, context):
+    (staging / "partial.txt").write_text("half a report")
+    raise RuntimeError("writer exploded half way")
+
+@hookimpl
+def gsi_assess_report_writers():
+    return [ReportWriterSpec("boom", _boom, "fails on purpose")]
+'''
+
+
+def test_a_step_failing_mid_pipeline_leaves_no_report_files(example_copy, monkeypatch, capsys):
+    (example_copy.parent / "boom_writer.py").write_text(FAILING_WRITER)
+    monkeypatch.syspath_prepend(str(example_copy.parent))
+    monkeypatch.setenv("GSI_ASSESS_PLUGINS", "boom_writer")
+    text = example_copy.read_text().replace("writers: [json, html, pdf]", "writers: [json, html, boom, pdf]")
+    example_copy.write_text(text)
+    out = example_copy.parent / "OUT"
+    code = main([str(example_copy), "-o", str(out)])
+    assert code == 1
+    assert "writer exploded half way" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_existing_output_folder_keeps_only_old_files_after_a_failure(example_copy, monkeypatch, capsys):
+    (example_copy.parent / "boom_writer2.py").write_text(FAILING_WRITER)
+    monkeypatch.syspath_prepend(str(example_copy.parent))
+    monkeypatch.setenv("GSI_ASSESS_PLUGINS", "boom_writer2")
+    example_copy.write_text(example_copy.read_text().replace("writers: [json, html, pdf]", "writers: [json, boom]"))
+    out = example_copy.parent / "OUT"
+    out.mkdir()
+    (out / "old.txt").write_text("earlier run")
+    assert main([str(example_copy), "-o", str(out)]) == 1
+    assert sorted(p.name for p in out.iterdir()) == ["old.txt"]
+
+
+def test_pdf_without_signing_section_is_refused(example_copy, capsys):
+    text = example_copy.read_text()
+    start = text.index("  signing:")
+    end = text.index("reason: GSI efficacy assessment (example)") + len("reason: GSI efficacy assessment (example)")
+    example_copy.write_text(text[:start] + text[end + 1:])
+    out = example_copy.parent / "OUT"
+    assert main([str(example_copy), "-o", str(out)]) == 2
+    assert "outputs.signing" in capsys.readouterr().err
+    assert not out.exists()
