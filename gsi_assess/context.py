@@ -22,6 +22,8 @@ class RunContext:
     loaded: LoadedDossier
     registry: Any
     vehicle: Any = None
+    vehicle_section: Any = None
+    """The dossier's vehicle section (edge units), for strategies that need more than the SI vehicle."""
     field: str = ""
     fields: Any = None
     """Per-gear physics of the cycle being run (:class:`~gsi_assess.simulate.GearFields`)."""

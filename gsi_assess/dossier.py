@@ -135,6 +135,30 @@ class FuelSection(Strict):
         return Fuel(kind=self.type, density_kg_m3=density * 1000.0, carbon_mass_fraction=carbon)
 
 
+class Gtr15FullLoad(Strict):
+    speed_rpm: list[float] = Field(min_length=2, description="Engine speeds [rpm], strictly increasing.")
+    power_kW: list[float] = Field(min_length=2, description="Full-load engine power P_wot at each speed [kW].")
+    asm_pct: list[float] | None = Field(None, description="Additional safety margin at each speed [%] (optional).")
+
+
+class Gtr15Section(Strict):
+    """What UN GTR 15 Annex 2 needs beyond the rest of the vehicle section."""
+
+    rated_power_kW: float = Field(gt=0, description="Rated power P_rated [kW].")
+    rated_speed_rpm: float = Field(gt=0, description="Rated speed n_rated [rpm].")
+    full_load: Gtr15FullLoad = Field(description="Full-load engine power curve (engine, not net).")
+    test_mass_kg: float | None = Field(None, gt=0, description="WLTP test mass TM [kg] (default: test_mass_kg).")
+    f0_N: float | None = Field(None, ge=0, description="WLTP road load f0 [N] (default: road_load.f0_N).")
+    f1_N_per_kmh: float | None = Field(None, ge=0, description="WLTP road load f1 [N/(km/h)] (default: road_load).")
+    f2_N_per_kmh2: float | None = Field(None, ge=0, description="WLTP road load f2 [N/(km/h)²] (default: road_load).")
+    ndv_rpm_per_kmh: list[float] | None = Field(None, description="n/v per gear [rpm per km/h] (default: from the "
+                                                                  "gear ratios, final drive and wheel radius).")
+    safety_margin: float = Field(0.10, ge=0, lt=1, description="Safety margin SM [fraction] (GTR: 0.10).")
+    n_min_drive_set_rpm: float | None = Field(None, gt=0, description="n_min_drive_set for gears > 2 [rpm].")
+    n_min_drive_up_rpm: float | None = Field(None, gt=0, description="Manufacturer's n_min_drive_up [rpm].")
+    n_min_drive_down_rpm: float | None = Field(None, gt=0, description="Manufacturer's n_min_drive_down [rpm].")
+
+
 class VehicleSection(Strict):
     name: str = Field(description="Vehicle designation used in reports.")
     kerb_mass_kg: float | None = Field(None, gt=0, description="Kerb mass [kg] (informative).")
@@ -147,6 +171,7 @@ class VehicleSection(Strict):
     final_drive_ratio: float = Field(gt=0, description="Final-drive ratio: gearbox output / wheel speed [-].")
     engine: EngineSection = Field(description="Engine speeds and full-load curve.")
     fuel: FuelSection = Field(description="Fuel.")
+    gtr15: Gtr15Section | None = Field(None, description="Data for the GTR 15 (WLTP) gear-shift baseline.")
 
     @field_validator("gears")
     @classmethod
@@ -202,7 +227,20 @@ class SearchSelector(BaseModel):
 
 
 class CycleEntry(Strict):
-    name: str = Field(description="Registered cycle name, e.g. nedc_automatic (`gsi-assess cycle --list`).")
+    name: str = Field(description="Registered cycle name, e.g. nedc_automatic (`gsi-assess cycle --list`); "
+                                  "`csv` for a recorded trip given in `file`.")
+    baseline: str | None = Field(None, description="Baseline schedule on this cycle (default: the dossier's "
+                                                   "baseline), e.g. a gtr15 schedule on a WLTC.")
+    label: str | None = Field(None, description="Key of this cycle in the results (default: its name, or the "
+                                                "trip file's stem).")
+    file: str | None = Field(None, description="Recorded trip CSV (name: csv), relative to the dossier.")
+    speed_unit: Literal["km/h", "m/s", "mph"] = Field("km/h", description="Unit of the trip's speed column.")
+    time_column: str = Field("time_s", description="Trip: time column [s].")
+    speed_column: str | None = Field(None, description="Trip: speed column (default: speed_kmh, speed_m_s, "
+                                                       "speed_mph or speed).")
+    grade_column: str | None = Field(None, description="Trip: road-grade column [%], positive uphill.")
+    repairs: Literal["report", "strict"] = Field("report", description="Trip: 'report' applies and lists small "
+                                                                       "repairs; 'strict' refuses them.")
     hz: float = Field(10.0, gt=0, le=100, description="Simulation sampling rate [Hz] (the study: 10 Hz).")
     start: Literal["hot", "cold"] = Field("hot", description="Engine start condition simulated; the model "
                                                              "represents a warm engine (study section 2.2).")
@@ -294,6 +332,10 @@ class Dossier(Strict):
 
     @model_validator(mode="after")
     def _names(self):
+        for i, c in enumerate(self.cycles):
+            if (c.name == "csv") != (c.file is not None):
+                raise ValueError(f"cycles[{i}]: a recorded trip is `name: csv` with a `file`; other cycles take "
+                                 f"no file")
         seen: set[str] = set()
         for i, s in enumerate(self.schedules):
             if s.name in seen:
@@ -301,6 +343,9 @@ class Dossier(Strict):
             seen.add(s.name)
         if self.baseline not in seen:
             raise ValueError(f"baseline {self.baseline!r} is not one of the schedules ({', '.join(sorted(seen))})")
+        for i, c in enumerate(self.cycles):
+            if c.baseline is not None and c.baseline not in seen:
+                raise ValueError(f"cycles[{i}].baseline {c.baseline!r} is not one of the schedules")
         if self.gsi_schedule is not None and self.gsi_schedule not in seen:
             raise ValueError(f"gsi_schedule {self.gsi_schedule!r} is not one of the schedules "
                              f"({', '.join(sorted(seen))})")

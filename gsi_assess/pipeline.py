@@ -106,6 +106,7 @@ def resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
                             hint="add `model:` with a backend and its coefficients")
     vehicle = vehicle_section.to_vehicle()
     ctx.vehicle = vehicle
+    ctx.vehicle_section = vehicle_section
 
     backend_name = model_data.get("backend", "quadratic")
     backend = registry.get("vehicle_model", backend_name, field="model.backend", file=file)
@@ -128,7 +129,7 @@ def resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
         schedule = strategy.spec.build(sparams, ctx.at(where))
         plan.schedules.append((selector, strategy, schedule))
 
-    cycle_names = [c.name for c in d.cycles]
+    cycle_names = [cycle_key(c) for c in d.cycles]
     names = {s[0].name for s in plan.schedules}
     for i, selector in enumerate(d.search):
         where = f"search[{i}]"
@@ -153,8 +154,8 @@ def resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
             plan.measurements = parse_measurements(d.measurements)
         except UserError as exc:
             raise ctx.error(exc.message, field=exc.field or "measurements", hint=exc.hint) from None
-        nedc_like = [c.name for c, entry, _ in plan.cycles
-                     if {"part1", "part2"} <= {p.name for p in _phases_of(entry)}]
+        nedc_like = [cycle_key(c) for c, entry, _ in plan.cycles
+                     if c.name != "csv" and {"part1", "part2"} <= {p.name for p in _phases_of(entry)}]
         if not nedc_like:
             raise ctx.error("measurements are given per part1/part2, but no cycle of the dossier has those phases",
                             field="measurements", hint="add the NEDC (nedc_automatic) to cycles")
@@ -193,17 +194,55 @@ class Prepared:
     fields: Any
     baseline: Any
     """Gear sequence of the baseline schedule."""
+    baseline_name: str = ""
+    repairs: list = field(default_factory=list)
+    """Repairs applied to a recorded trip."""
+
+
+def load_cycle_of(plan: Plan, index: int):
+    """The cycle of ``cycles[index]`` at its simulation rate (a recorded trip is read from its file)."""
+    entry, cycle_entry, where = plan.cycles[index]
+    if entry.name == "csv":
+        from .trips import load_trip
+
+        path = plan.context.resolve_path(entry.file, field=f"{where}.file")
+        cycle, repairs = load_trip(path, hz=entry.hz, speed_unit=entry.speed_unit, time_column=entry.time_column,
+                                   speed_column=entry.speed_column, grade_column=entry.grade_column,
+                                   repairs=entry.repairs, name=entry.label or path.stem)
+        return cycle, repairs
+    return cycle_entry.spec.load().resample(entry.hz), []
+
+
+def cycle_key(entry) -> str:
+    """Key of a dossier cycle in the results."""
+    if entry.label:
+        return entry.label
+    if entry.name == "csv":
+        return Path(entry.file).stem
+    return entry.name
+
+
+def baseline_of(plan: Plan, entry) -> str:
+    return entry.baseline or plan.loaded.dossier.baseline
 
 
 def prepare_cycle(plan: Plan, index: int) -> Prepared:
     """Load and resample cycle ``index`` of the dossier, compute its per-gear physics and its baseline."""
+    from .shifting import NotApplicable
+
     entry, cycle_entry, where = plan.cycles[index]
-    cycle = cycle_entry.spec.load().resample(entry.hz)
+    cycle, repairs = load_cycle_of(plan, index)
     fields = gear_fields(cycle, plan.vehicle, plan.model)
-    baseline_name = plan.loaded.dossier.baseline
+    baseline_name = baseline_of(plan, entry)
     k, (selector, strategy, schedule) = next((k, s) for k, s in enumerate(plan.schedules) if s[0].name == baseline_name)
-    baseline = schedule.gears(cycle, plan.context.at(f"schedules[{k}]", fields=fields, baseline_sequence=None))
-    return Prepared(entry=entry, cycle=cycle, fields=fields, baseline=baseline)
+    try:
+        baseline = schedule.gears(cycle, plan.context.at(f"schedules[{k}]", fields=fields, baseline_sequence=None))
+    except NotApplicable as exc:
+        raise plan.context.error(f"the baseline {baseline_name!r} cannot be used on {cycle_key(entry)}: {exc}",
+                                 field=f"{where}.baseline",
+                                 hint="give this cycle its own baseline, e.g. a typical_driver or gtr15 schedule")
+    return Prepared(entry=entry, cycle=cycle, fields=fields, baseline=baseline, baseline_name=baseline_name,
+                    repairs=repairs)
 
 
 def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[CycleResult, dict]:
@@ -212,17 +251,26 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
     :param extra: (name, strategy entry, schedule object) of schedules added by searches.
     :param bound: (DpBoundResult, gear sequence) of a DP bound on this cycle, if one was computed.
     """
+    from .shifting import NotApplicable
+
     ctx = plan.context
     entry, cycle, fields = prepared.entry, prepared.cycle, prepared.fields
-    baseline_name = plan.loaded.dossier.baseline
-    all_schedules = [(sel.name, strategy, schedule, f"schedules[{k}]")
-                     for k, (sel, strategy, schedule) in enumerate(plan.schedules)]
-    all_schedules += [(name, strategy, schedule, "search") for name, strategy, schedule in extra]
+    baseline_name = prepared.baseline_name
+    candidates = [(sel.name, strategy, schedule, f"schedules[{k}]", "dossier")
+                  for k, (sel, strategy, schedule) in enumerate(plan.schedules)]
+    candidates += [(name, strategy, schedule, "search", "search") for name, strategy, schedule in extra]
     sequences: dict[str, Any] = {baseline_name: prepared.baseline}
-    for name, strategy, schedule, where in all_schedules:
+    not_applicable: dict[str, str] = {}
+    all_schedules = []
+    for name, strategy, schedule, where, origin in candidates:
         if name not in sequences:
             sctx = ctx.at(where, fields=fields, baseline_sequence=prepared.baseline)
-            sequences[name] = schedule.gears(cycle, sctx)
+            try:
+                sequences[name] = schedule.gears(cycle, sctx)
+            except NotApplicable as exc:
+                not_applicable[name] = str(exc)
+                continue
+        all_schedules.append((name, strategy, schedule, origin))
 
     names = [n for n, *_ in all_schedules]
     gears = np.stack([sequences[n].gear for n in names])
@@ -237,7 +285,8 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
     bound_g = None if bound is None else bound[0].fuel_g["total"]
 
     results = {}
-    for k, (name, strategy, schedule, _) in enumerate(all_schedules):
+    kinds = sorted({p.kind for p in phases if p.kind})
+    for k, (name, strategy, schedule, origin) in enumerate(all_schedules):
         fuel_g = batch.fuel_kg_by_phase[k] * G_PER_KG
         total_g = float(fuel_g.sum())
         base_g = batch.fuel_kg_by_phase[base_idx] * G_PER_KG
@@ -268,13 +317,14 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
         results[name] = ScheduleResult(
             name=name,
             strategy=strategy.name,
-            origin="dossier" if k < len(plan.schedules) else "search",
+            origin=origin,
             parameters=schedule.describe(),
             fuel_g=dict(zip(keys, map(float, per_phase))),
             fuel_l_per_100km={key: float(l / d * 100.0) for key, l, d in zip(keys, litres, dists)},
             co2_g_km=dict(zip(keys, map(float, co2))),
             saving_pct={key: float((b - s) / b * 100.0) for key, s, b in zip(keys, per_phase, base_phase)},
             co2_saving_g_km={key: float(b - s) for key, s, b in zip(keys, co2, co2_base)},
+            saving_by_kind_pct={kind: _kind_saving(fuel_g, base_g, phases, kind) for kind in kinds},
             optimality_gap_pct=None if bound_g is None else float((total_g - bound_g) / bound_g * 100.0),
             gear_time_s={str(g): float(t) for g, t in enumerate(batch.gear_time_s[k])},
             shifts=Shifts(up=int(batch.upshifts[k]), down=int(batch.downshifts[k]),
@@ -299,6 +349,7 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
         distance_km=total_km, max_speed_kmh=summary["max_speed_kmh"], microtrips=summary["microtrips"],
         phases=[PhaseInfo(**p) for p in summary["phases"]], baseline=baseline_name, schedules=results,
         dp_bound_g=None if bound is None else bound[0].fuel_g,
+        not_applicable=not_applicable, repairs=list(prepared.repairs),
     )
     traces = {n: trace(fields, sequences[n].gear) for n in names}
     if bound is not None:
@@ -307,6 +358,14 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
         traces_bound = None
     artefacts = {"cycle": cycle, "fields": fields, "traces": traces, "dp_trace": traces_bound}
     return cycle_result, artefacts
+
+
+def _kind_saving(fuel_g, base_g, phases, kind: str) -> float:
+    """Saving [%] over the phases of one road type (urban, rural, motorway)."""
+    mask = [p.kind == kind for p in phases]
+    s = float(sum(f for f, m in zip(fuel_g, mask) if m))
+    b = float(sum(f for f, m in zip(base_g, mask) if m))
+    return (b - s) / b * 100.0
 
 
 def run_searches(plan: Plan, prepared: dict[str, Prepared]) -> tuple[list, list, dict]:
@@ -318,7 +377,8 @@ def run_searches(plan: Plan, prepared: dict[str, Prepared]) -> tuple[list, list,
     results, extra, bounds = [], [], {}
     thresholds = plan.registry.entry("shift_strategy", "speed_thresholds")
     for entry, params, where, cycle_name in plan.searches:
-        p = prepared[cycle_name]
+        p = prepared[cycle_name] if cycle_name in prepared else next(
+            v for v in prepared.values() if v.entry.name == cycle_name)
         observed = upshift_speeds_kmh(p.baseline.gear, p.fields.speed_m_s, p.fields.standstill)
         base_up = [observed[g][0] if g in observed else None for g in range(2, plan.vehicle.gear_count + 1)]
         setting = SearchSetting(
@@ -390,16 +450,19 @@ def _environment() -> dict[str, str]:
 def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
     """Run searches and every cycle; return the typed result and the artefacts report writers plot from."""
     prepared: dict[str, Prepared] = {}
-    for i, (entry, _, _) in enumerate(plan.cycles):
-        if entry.name not in prepared:
-            prepared[entry.name] = prepare_cycle(plan, i)
+    keys: list[str] = []
+    for i, (entry, _, where) in enumerate(plan.cycles):
+        key = cycle_key(entry)
+        if key in prepared:
+            raise plan.context.error(f"two cycles would both be reported as {key!r}", field=f"{where}.label",
+                                     hint="give one of them a `label`")
+        prepared[key] = prepare_cycle(plan, i)
+        keys.append(key)
     search_results, extra, bounds = run_searches(plan, prepared)
     cycles: dict[str, CycleResult] = {}
     artefacts: dict[str, dict] = {}
-    for i, (entry, cycle_entry, where) in enumerate(plan.cycles):
-        key = entry.name if entry.name not in cycles else f"{entry.name}@{entry.hz:g}Hz"
-        p = prepared[entry.name] if key == entry.name else prepare_cycle(plan, i)
-        cycles[key], artefacts[key] = run_cycle(plan, p, extra, bounds.get(entry.name) if key == entry.name else None)
+    for key in keys:
+        cycles[key], artefacts[key] = run_cycle(plan, prepared[key], extra, bounds.get(key))
     gsi, rule = _choose_gsi_schedule(plan, cycles)
     measured, validation = assess_measured(plan, cycles, extra)
 

@@ -62,6 +62,9 @@ class ScheduleResult(Out):
     saving_pct: dict[str, float] = Field(description="Fuel saving against the baseline per phase and 'total' "
                                                      "[%]; positive = less fuel.")
     co2_saving_g_km: dict[str, float] = Field(description="CO2 saving against the baseline [g/km].")
+    saving_by_kind_pct: dict[str, float] = Field(default_factory=dict, description="Saving against the baseline "
+                                                                               "over the phases of each road type "
+                                                                               "(urban, rural, motorway) [%].")
     optimality_gap_pct: float | None = Field(None, description="Total fuel above the DP bound of this cycle [%], "
                                                                "where a dp search ran on it.")
     gear_time_s: dict[str, float] = Field(description="Time in each gear [s]; '0' = no gear engaged.")
@@ -101,6 +104,9 @@ class CycleResult(Out):
     schedules: dict[str, ScheduleResult]
     dp_bound_g: dict[str, float] | None = Field(None, description="Lowest fuel any gear sequence can reach on "
                                                                   "this cycle, per phase and total [g] (dp search).")
+    not_applicable: dict[str, str] = Field(default_factory=dict, description="Schedules left out on this cycle, "
+                                                                             "with the reason.")
+    repairs: list[str] = Field(default_factory=list, description="Repairs applied to a recorded trip.")
 
 
 SearchResult = Annotated[Union[GridSearchResult, GeneticSearchResult, DpBoundResult], Field(discriminator="strategy")]

@@ -24,6 +24,11 @@ SPEED_TOLERANCE_M_S = 1e-9
 exactly 50.0 km/h happens on a steady 50 km/h (the study's schedule C does)."""
 
 
+class NotApplicable(Exception):
+    """Raised by a schedule's ``gears()`` when it cannot be used on a cycle (the reason is the message);
+    the schedule is then left out on that cycle and the results say why."""
+
+
 @dataclass(frozen=True, eq=False)
 class GearSequence:
     """Gear per interval of a cycle, 0 where no gear drives the wheels."""

@@ -62,3 +62,12 @@ def test_quadratic_fit_reproduces_the_engine_within_a_few_percent(registry):
         fitted = model.fuel_rate_kg_s(gear, v, force)
         truth = engine.fuel_rate_kg_s(omega, torque)
         assert np.max(np.abs(fitted / truth - 1)) < 0.03, gear
+
+
+def test_gtr15_power_curve_is_the_engines_brake_power():
+    section = generate.load_vehicle_section()
+    g = section["gtr15"]
+    rpm = np.array(g["full_load"]["speed_rpm"], dtype=float)
+    assert rpm.tolist() == list(engine.FULL_LOAD_RPM)
+    expected_kw = np.array(engine.FULL_LOAD_BRAKE_NM) * rpm * 2 * np.pi / 60 / 1000
+    assert np.allclose(g["full_load"]["power_kW"], expected_kw, atol=5e-4)  # printed to 3 decimals

@@ -10,6 +10,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from gsi_assess import hookimpl
 from gsi_assess.shifting import (
     GearSequence,
+    NotApplicable,
     check_thresholds,
     default_declutch,
     standard_sequence,
@@ -52,9 +53,7 @@ class R83Schedule:
         reference = None
         if cycle.gear is None:
             if cycle.shift_reference is None:
-                raise context.error(f"cycle {cycle.name!r} prescribes no gear-change times, so the r83 strategy "
-                                    f"cannot be used on it", field=context.field,
-                                    hint="use a speed_thresholds schedule as the baseline for this cycle")
+                raise NotApplicable(f"cycle {cycle.name} prescribes no gear-change times")
             reference = context.load_cycle(cycle.shift_reference)
         return standard_sequence(cycle, reference)
 

@@ -218,3 +218,24 @@ def cumulative_figure(trace: dict, dt_s: float, bags: list[tuple[float, float]],
     ax.set_ylabel("cumulative fuel [g]")
     ax.legend(fontsize=8, loc="upper left")
     return to_svg(fig)
+
+
+def cross_cycle_figure(cycles: dict, names: list[str]) -> str:
+    """Saving against each cycle's baseline, per cycle and schedule."""
+    plt = _pyplot()
+    keys = list(cycles)
+    fig, ax = plt.subplots(figsize=(7.2, 3.0))
+    width = 0.8 / max(len(names), 1)
+    x = np.arange(len(keys))
+    shades = ["0.2", "0.5", "0.75", "0.9", "0.35", "0.6"]
+    hatches = ["", "//", "..", "xx", "\\\\", "--"]
+    for j, name in enumerate(names):
+        values = [cycles[k].schedules[name].saving_pct["total"] if name in cycles[k].schedules else np.nan
+                  for k in keys]
+        ax.bar(x + (j - (len(names) - 1) / 2) * width, values, width, label=name, color=shades[j % 6],
+               hatch=hatches[j % 6], edgecolor="black", linewidth=0.5)
+    ax.axhline(0, color="black", linewidth=0.6)
+    ax.set_xticks(x, keys, rotation=15, fontsize=8)
+    ax.set_ylabel("saving vs the cycle's baseline [%]")
+    ax.legend(fontsize=8, ncol=min(len(names), 4))
+    return to_svg(fig)

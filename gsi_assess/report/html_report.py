@@ -72,6 +72,9 @@ def figure_set(result: AssessmentResult, artefacts: dict, plan) -> dict[str, dic
             "fuel": _img(figures.fuel_bar_figure(cycle_result.schedules, cycle.phases), "fuel per phase"),
             "window": window,
         }
+    if len(result.cycles) > 1:
+        out["_cross"] = {"figure": _img(figures.cross_cycle_figure(result.cycles, cross_cycle_names(result)),
+                                        "savings per cycle")}
     if result.validation and result.validation.get("starts"):
         key = result.measurements_cycle
         art = artefacts[key]
@@ -88,6 +91,17 @@ def figure_set(result: AssessmentResult, artefacts: dict, plan) -> dict[str, dic
         out[key]["cumulative"] = _img(figures.cumulative_figure(art["traces"][base], cycle.dt_s, bags, base),
                                       "cumulative fuel")
     return out
+
+
+def cross_cycle_names(result: AssessmentResult) -> list[str]:
+    """Schedules compared across cycles: every candidate (not a baseline of any cycle) present on two or more."""
+    baselines = {c.baseline for c in result.cycles.values()}
+    names: list[str] = []
+    for c in result.cycles.values():
+        for name in c.schedules:
+            if name not in baselines and name not in names:
+                names.append(name)
+    return [n for n in names if sum(n in c.schedules for c in result.cycles.values()) >= 2]
 
 
 def _figures(result: AssessmentResult, context: dict) -> dict:
@@ -110,6 +124,7 @@ def render_html(result: AssessmentResult, context: dict, *, for_pdf: bool = Fals
         r=result,
         css=Markup(css),
         figures=_figures(result, context),
+        cross_names=cross_cycle_names(result),
         command=reproduce_command(plan),
         for_pdf=for_pdf,
         manifest=manifest,

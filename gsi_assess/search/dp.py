@@ -28,6 +28,10 @@ from .common import SearchSetting, fuel_dict
 from .outcome import DpBoundResult
 
 
+INFEASIBLE_PENALTY_KG = 1.0e3
+"""Cost of one interval outside the limits: far above the fuel of any cycle."""
+
+
 class DpParams(BaseModel):
     """Dynamic-programming lower bound on fuel over all gear sequences."""
 
@@ -47,7 +51,9 @@ def optimal_gears(setting: SearchSetting, min_dwell_s: float) -> np.ndarray:
     allowed = ~f.infeasible[1:]
     if setting.min_torque_reserve_nm is not None:
         allowed &= ~(f.traction[None, :] & (np.nan_to_num(f.reserve_nm[1:], nan=np.inf) < setting.min_torque_reserve_nm))
-    cost = np.where(allowed, cost, np.inf)
+    # Intervals no gear can drive within the limits (the trace asks more than the vehicle has) must still be
+    # crossed: they cost a penalty far above any fuel, so the DP first minimises their number, then fuel.
+    cost = np.where(allowed, cost, cost + INFEASIBLE_PENALTY_KG)
     post_ok = f.geared_speed_rad_s[1:] >= setting.min_post_upshift_rad_s - 1e-9
     up = np.triu(np.ones((gears, gears), bool), k=1)  # up[a, b]: b > a
     same = np.eye(gears, dtype=bool)
@@ -89,8 +95,8 @@ def optimal_gears(setting: SearchSetting, min_dwell_s: float) -> np.ndarray:
             new += c[:, None]
         if not np.isfinite(new).any():
             time = f.cycle.time_s[t]
-            raise UserError(f"no gear can drive the cycle at t = {time:g} s within the limits, so the DP bound "
-                            f"does not exist", hint="relax the constraints or check the vehicle data")
+            raise UserError(f"no gear sequence can reach t = {time:g} s of {f.cycle.name} within the limits "
+                            f"(every change is blocked)", hint="relax constraints.min_post_upshift_rpm")
         value = new
 
     sequence = np.zeros(n, dtype=np.int8)
@@ -112,7 +118,10 @@ def run_dp(setting: SearchSetting, params: DpParams, field: str = "search") -> t
     f = setting.fields
     batch = evaluate(f, gears[None, :])
     up, down = shift_events(gears[None, :], f.standstill)
-    limits = ["no infeasible interval", f"minimum time between gear changes {params.min_dwell_s:g} s"]
+    infeasible = int(batch.infeasible[0])
+    limits = ["no infeasible interval" if infeasible == 0 else
+              f"fewest infeasible intervals possible ({infeasible}: the trace asks more than any gear gives)",
+              f"minimum time between gear changes {params.min_dwell_s:g} s"]
     if setting.min_post_upshift_rpm is not None:
         limits.append(f"post-upshift engine speed ≥ {setting.min_post_upshift_rpm:g} rpm")
     if setting.min_torque_reserve_nm is not None:
@@ -129,5 +138,6 @@ def run_dp(setting: SearchSetting, params: DpParams, field: str = "search") -> t
         min_post_upshift_rpm=None if not np.isfinite(post) else float(post * RPM_PER_RAD_S),
         min_reserve_Nm=None if not np.isfinite(reserve) else float(reserve),
         limits=limits,
+        infeasible_samples=infeasible,
     )
     return result, gears

@@ -76,3 +76,5 @@ class DpBoundResult(Out):
     min_post_upshift_rpm: float | None
     min_reserve_Nm: float | None
     limits: list[str] = Field(description="Limits the DP respected.")
+    infeasible_samples: int = Field(0, description="Intervals no gear could drive within the limits (0 when the "
+                                                   "cycle is drivable).")

@@ -15,6 +15,12 @@ Every parameter is named with its unit and source below. Only ``ETA_I`` was
 tuned, so that the hot-start STD NEDC fuel of the example falls inside the
 study's 441–446 g (Table 6 simulated 441.0 g, Table 4 measured 445.5 g); see
 README.md for how.
+
+This module is the plugin's *truth engine* (``gsi_assess_berlingo.plugin.truth_engine()``,
+offered as ``VehicleSpec.truth_engine``): the virtual chassis dynamometer
+(``gsi-assess dyno simulate --vehicle berlingo``) generates pedal-ramp recordings from
+:func:`fuel_rate_kg_s`, :func:`full_load_net_torque_nm` and :func:`idle_fuel_rate_kg_s`, and
+the calibration tests check that calibrating from them recovers this engine.
 """
 
 from __future__ import annotations

@@ -21,10 +21,26 @@ def load_berlingo() -> dict:
     return {"vehicle": _read("vehicle.yaml"), "model": _read("model.yaml")}
 
 
+def truth_engine():
+    """The engine the Berlingo's fuel map was generated from: the "truth" for the virtual dynamometer.
+
+    Returns the :mod:`gsi_assess_berlingo.engine` module, which offers what
+    :attr:`gsi_assess.specs.VehicleSpec.truth_engine` asks for:
+    ``fuel_rate_kg_s(omega, net_torque)`` [kg/s] at engine speed [rad/s] and net engine torque
+    [N·m], ``full_load_net_torque_nm(omega)`` [N·m] and ``idle_fuel_rate_kg_s()`` [kg/s]
+    (and ``DISPLACEMENT_M3``, which the virtual dynamometer's exhaust-flow model uses).
+    ``gsi-assess dyno simulate --vehicle berlingo`` generates ramp-test recordings from it.
+    """
+    from . import engine
+
+    return engine
+
+
 @hookimpl
 def gsi_assess_vehicles():
     return [VehicleSpec(
         name="berlingo",
         load=load_berlingo,
         description="Citroen Berlingo 1.6 HDi 90 (study Table 2); SYNTHETIC Willans-based fuel map",
+        truth_engine=truth_engine,
     )]

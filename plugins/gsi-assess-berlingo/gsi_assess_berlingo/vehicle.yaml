@@ -45,3 +45,13 @@ engine:
     torque_Nm: [87.4, 119.6, 156.4, 184.0, 197.8, 197.8, 188.6, 176.64, 161.0, 144.992, 115.0, 96.6]
 fuel:
   type: diesel
+# What the GTR 15 (WLTP) gear-shift baseline needs. Full-load ENGINE power = the brake
+# torque of engine.py x engine speed (66.0 kW at 4000 rpm, the published rating). No WLTP
+# road load or test mass is published for this van: the NEDC estimates above are reused
+# (the defaults of the gtr15 block), which is an assumption of the example.
+gtr15:
+  rated_power_kW: 66.0
+  rated_speed_rpm: 4000
+  full_load:
+    speed_rpm: [800, 1000, 1250, 1500, 1750, 2000, 2500, 3000, 3500, 4000, 4500, 4750]
+    power_kW: [7.959, 13.614, 22.253, 31.416, 39.401, 45.029, 53.669, 60.319, 64.141, 66.015, 58.905, 52.229]
