@@ -21,7 +21,7 @@ EXIT_OK = 0
 EXIT_INTERNAL = 1
 EXIT_USER = 2
 
-EXTENSION_MODULES = ("gsi_assess.gtr15.cli", "gsi_assess.signing.cli")
+EXTENSION_MODULES = ("gsi_assess.gtr15.cli", "gsi_assess.signing.cli", "gsi_assess.calibration.cli")
 """Modules that add subcommands through ``register_cli(subparsers)``."""
 
 

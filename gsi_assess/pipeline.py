@@ -391,7 +391,12 @@ def run_searches(plan: Plan, prepared: dict[str, Prepared]) -> tuple[list, list,
         results.append(result)
         chosen = getattr(params, "chosen_name", None)
         best = getattr(result, "best", None)
-        if chosen and best is not None:
+        if chosen and best is not None and result.strategy == "gsi_logic":
+            from .builtins.more_strategies import GsiLogicSchedule
+
+            extra.append((chosen, plan.registry.entry("shift_strategy", "gsi_logic"),
+                          GsiLogicSchedule(chosen, best.min_reserve_Nm, best.min_upshift_rpm, best.dwell_s)))
+        elif chosen and best is not None:
             extra.append((chosen, thresholds, ThresholdSchedule(chosen, tuple(best.upshift_kmh),
                                                                 params.hysteresis_kmh, "baseline")))
         if extra_data is not None:

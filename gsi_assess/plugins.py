@@ -33,6 +33,7 @@ BUILTIN_PLUGINS = (
     "gsi_assess.builtins.cycles",
     "gsi_assess.builtins.more_cycles",
     "gsi_assess.builtins.models",
+    "gsi_assess.builtins.calibration",
     "gsi_assess.builtins.strategies",
     "gsi_assess.builtins.more_strategies",
     "gsi_assess.builtins.search",

@@ -11,6 +11,7 @@ from typing import Annotated, Union
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from .search.gsi_search import GsiSearchResult
 from .search.outcome import DpBoundResult, GeneticSearchResult, GridSearchResult
 
 FORMAT_NAME = "gsi-assess-results"
@@ -109,7 +110,8 @@ class CycleResult(Out):
     repairs: list[str] = Field(default_factory=list, description="Repairs applied to a recorded trip.")
 
 
-SearchResult = Annotated[Union[GridSearchResult, GeneticSearchResult, DpBoundResult], Field(discriminator="strategy")]
+SearchResult = Annotated[Union[GridSearchResult, GeneticSearchResult, DpBoundResult, GsiSearchResult],
+                         Field(discriminator="strategy")]
 
 
 class MeasuredStats(Out):

@@ -38,6 +38,24 @@ class YamlDocument:
         return line
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that refuses duplicate mapping keys (PyYAML silently keeps the last one)."""
+
+
+def _construct_unique_mapping(loader, node, deep=False):
+    seen = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r} (first given on line {seen[key]})", key_node.start_mark)
+        seen[key] = key_node.start_mark.line + 1
+    return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_unique_mapping)
+
+
 def read_yaml(path: Path, *, what: str = "file") -> YamlDocument:
     """Parse ``path``; missing files and malformed YAML become :class:`UserError`."""
     try:
@@ -50,10 +68,13 @@ def read_yaml(path: Path, *, what: str = "file") -> YamlDocument:
         raise UserError(f"{what} is not UTF-8 text ({exc.reason} at byte {exc.start})", file=path) from None
     try:
         root = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_UniqueKeyLoader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         problem = (exc.problem or exc.context or "malformed YAML").strip()
+        if problem.startswith("duplicate key"):
+            raise UserError(problem, file=path, line=None if mark is None else mark.line + 1,
+                            hint="give each key once") from None
         raise UserError(f"malformed YAML: {problem}", file=path,
                         line=None if mark is None else mark.line + 1,
                         hint="check indentation, colons and quotes on that line") from None

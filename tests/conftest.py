@@ -40,9 +40,14 @@ def example_outcome(registry):
     return run_assessment(EXAMPLE, registry=registry, write=False)
 
 
+def copy_example(target_dir: Path) -> Path:
+    """Copy the example folder (dossier and the recordings it names, not keys or outputs) into ``target_dir``."""
+    shutil.copytree(EXAMPLE.parent, target_dir, dirs_exist_ok=True,
+                    ignore=shutil.ignore_patterns("keys", "gsi-out", "OUT*"))
+    return target_dir / EXAMPLE.name
+
+
 @pytest.fixture
 def example_copy(tmp_path) -> Path:
-    """A private copy of the example dossier to edit."""
-    target = tmp_path / "dossier.yaml"
-    shutil.copy(EXAMPLE, target)
-    return target
+    """A private copy of the example dossier (and its data files) to edit."""
+    return copy_example(tmp_path)

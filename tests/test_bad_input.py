@@ -112,7 +112,8 @@ def test_missing_dossier_file_is_named(tmp_path, capsys):
 
 
 def test_missing_model_file_is_named(example_copy, capsys):
-    _edit(example_copy, "vehicle: berlingo", "vehicle: berlingo\nmodel:\n  backend: quadratic\n  file: no-such-map.yaml")
+    _edit(example_copy, "  backend: ramp_calibration\n  recordings:\n    - dyno/*.csv\n  extrapolate: [1, 5]\n",
+          "  backend: quadratic\n  file: no-such-map.yaml\n")
     message = _run_bad(example_copy, capsys)
     assert "model.file" in message and "no-such-map.yaml" in message
 
@@ -146,3 +147,15 @@ def test_validate_command_rejects_bad_dossier_with_exit_2(example_copy, capsys):
     _edit(example_copy, "strategy: r83", "strategy: nope")
     assert main(["validate", str(example_copy)]) == 2
     assert "schedules[0].strategy" in capsys.readouterr().err
+
+
+def test_duplicate_keys_are_refused(example_copy, capsys):
+    _edit(example_copy, "baseline: STD", "baseline: STD\nbaseline: C")
+    message = _run_bad(example_copy, capsys)
+    assert "duplicate key 'baseline'" in message and re.search(r"dossier\.yaml:\d+", message)
+
+
+def test_missing_recordings_are_named(example_copy, capsys):
+    _edit(example_copy, "    - dyno/*.csv", "    - nowhere/*.csv")
+    message = _run_bad(example_copy, capsys)
+    assert "model.recordings[0]" in message and "matches no file" in message

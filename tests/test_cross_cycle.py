@@ -19,7 +19,7 @@ def _dossier(tmp_path, cycles, schedules, baseline="TYP", **extra):
     d["schedules"] = schedules
     d["baseline"] = baseline
     d.pop("gsi_schedule", None)
-    for section in ("search", "measurements"):
+    for section in ("search", "measurements", "model"):
         d.pop(section, None)
     d["outputs"] = {"writers": ["json"]}
     d.update(extra)

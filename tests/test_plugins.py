@@ -90,7 +90,7 @@ def test_entry_point_plugin_is_discovered_and_used_by_a_dossier(tmp_path):
     dossier = yaml.safe_load(EXAMPLE.read_text())
     dossier["cycles"] = [{"name": "test_ramp", "hz": 2}]
     dossier["schedules"][0] = {"name": "STD", "strategy": "fixed_gear", "gear": 2}
-    for section in ("search", "measurements"):
+    for section in ("search", "measurements", "model"):
         dossier.pop(section, None)
     dossier["outputs"] = {"writers": ["json"]}
     dossier = yaml.safe_dump(dossier, sort_keys=False)

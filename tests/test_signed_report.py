@@ -14,11 +14,10 @@ from gsi_assess.cli import main
 
 @pytest.fixture(scope="module")
 def signed(tmp_path_factory):
-    from conftest import EXAMPLE
+    from conftest import copy_example
 
     folder = tmp_path_factory.mktemp("signed")
-    dossier = folder / "dossier.yaml"
-    shutil.copy(EXAMPLE, dossier)
+    dossier = copy_example(folder)
     with contextlib.redirect_stdout(io.StringIO()):
         assert main([str(dossier), "-o", str(folder / "OUT")]) == 0
     return folder / "OUT" / "report.pdf", folder / "keys" / "root.pem"

@@ -51,6 +51,7 @@ constraints:
 
 search:
   - {strategy: grid, cycle: nedc_automatic, center_kmh: [15.1, 32.7, 50.1, 68.5], chosen_name: OPT}
+  - {strategy: gsi_logic, cycle: nedc_automatic, chosen_name: GSI-OPT}   # calibrate the GSI logic on the NEDC
   - {strategy: dp, cycle: nedc_automatic}
   - {strategy: dp, cycle: cadc_urban}
   - {strategy: dp, cycle: cadc_rural_road}

@@ -28,6 +28,17 @@ assessment:
 
 vehicle: berlingo          # from the vehicle plugin; `gsi-assess plugins` lists vehicles
 
+# The fuel model is calibrated here from (virtual) chassis-dyno pedal-ramp recordings of gears 2, 3
+# and 4 only; gears 1 and 5 are extrapolated through engine speed x net engine torque (study 4.1).
+# The recordings are SYNTHETIC (dyno/README.md): made by `gsi-assess dyno simulate` from the
+# plugin's truth engine. The settings are the study's (section 2.1), the defaults.
+model:
+  backend: ramp_calibration
+  recordings:
+    - dyno/*.csv
+  extrapolate: [1, 5]
+  source: "SYNTHETIC virtual-dynamometer ramp tests of the gsi-assess-berlingo truth engine (dyno/README.md)"
+
 cycles:
   - name: nedc_automatic   # the study drives the automatic-transmission trace
     hz: 10                 # the study simulates at 10 Hz

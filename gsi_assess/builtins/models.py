@@ -32,6 +32,8 @@ class QuadraticSurfaces(BaseModel):
     idle_fuel_g_s: float = Field(gt=0, description="Fuel rate at idle [g/s].")
     surfaces: list[Surface] = Field(min_length=1, description="One surface per gear.")
     source: str = Field("", description="Where the coefficients come from.")
+    calibration: dict | None = Field(None, description="Diagnostics of the calibration that produced the surfaces "
+                                                       "(gsi-assess calibrate); informative, not used by the model.")
 
     @model_validator(mode="after")
     def _unique(self):

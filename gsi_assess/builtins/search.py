@@ -24,11 +24,18 @@ def _dp(setting, params, field):
     return run_dp(setting, params, field)
 
 
+def _gsi(setting, params, field):
+    from gsi_assess.search.gsi_search import run_gsi_search
+
+    return run_gsi_search(setting, params, field), None
+
+
 @hookimpl
 def gsi_assess_search_strategies():
     from gsi_assess.search.dp import DpParams
     from gsi_assess.search.genetic import GeneticParams
     from gsi_assess.search.grid import GridParams
+    from gsi_assess.search.gsi_search import GsiSearchParams
 
     return [
         SearchStrategySpec("grid", GridParams, _grid, "exhaustive grid of upshift points (the study's), plus the "
@@ -36,4 +43,6 @@ def gsi_assess_search_strategies():
         SearchStrategySpec("genetic", GeneticParams, _genetic, "multi-objective NSGA-II (pymoo) over continuous "
                                                                "upshift speeds"),
         SearchStrategySpec("dp", DpParams, _dp, "dynamic-programming lower bound on fuel over all gear sequences"),
+        SearchStrategySpec("gsi_logic", GsiSearchParams, _gsi, "grid over the GSI logic's parameters: outputs a "
+                                                              "GSI calibration"),
     ]

@@ -93,6 +93,16 @@ def figure_set(result: AssessmentResult, artefacts: dict, plan) -> dict[str, dic
     return out
 
 
+def _calibration_figures(context: dict) -> dict:
+    """The calibration figures (study Figures 2–4), drawn once per run; empty for uncalibrated models."""
+    if "calibration_figures" not in context:
+        from . import calibration_figures
+
+        plan = context["plan"]
+        context["calibration_figures"] = calibration_figures.figure_set(plan.model, plan.vehicle)
+    return context["calibration_figures"]
+
+
 def cross_cycle_names(result: AssessmentResult) -> list[str]:
     """Schedules compared across cycles: every candidate (not a baseline of any cycle) present on two or more."""
     baselines = {c.baseline for c in result.cycles.values()}
@@ -125,6 +135,7 @@ def render_html(result: AssessmentResult, context: dict, *, for_pdf: bool = Fals
         css=Markup(css),
         figures=_figures(result, context),
         cross_names=cross_cycle_names(result),
+        calibration_figures=_calibration_figures(context),
         command=reproduce_command(plan),
         for_pdf=for_pdf,
         manifest=manifest,

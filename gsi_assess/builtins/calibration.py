@@ -1,0 +1,119 @@
+"""Built-in vehicle-model backends ``lookup`` and ``ramp_calibration``.
+
+``lookup``: a fuel map on an engine-speed × net-engine-torque grid (:mod:`gsi_assess.models.lookup`).
+
+``ramp_calibration``: the model is calibrated, when the dossier is resolved, from pedal-ramp
+chassis-dynamometer recordings (:mod:`gsi_assess.calibration`); the result is a quadratic
+model whose ``describe()`` carries the calibration diagnostics.
+"""
+
+from __future__ import annotations
+
+import glob
+import os
+from pathlib import Path
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from gsi_assess import hookimpl
+from gsi_assess.calibration.fit import CalibrationRefused, FitSettings, calibrate
+from gsi_assess.calibration.recording import all_tests, read_recording
+from gsi_assess.calibration.selection import SelectionSettings
+from gsi_assess.errors import UserError
+from gsi_assess.specs import ModelBackendSpec
+from gsi_assess.units import G_PER_KG
+
+
+class LookupParams(BaseModel):
+    """Fuel map on an engine-speed × net-engine-torque grid (CSV speed_rpm, torque_Nm, fuel_g_s), interpolated linearly."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    backend: Literal["lookup"] = "lookup"
+    file: str = Field(description="Fuel-map CSV, relative to the dossier: columns speed_rpm, torque_Nm (net engine "
+                                  "torque), fuel_g_s; a complete grid; '#' lines for provenance.")
+    full_load_file: str | None = Field(None, description="Full-load CSV (speed_rpm, torque_Nm), relative to the "
+                                                         "dossier; default: the vehicle's full-load curve.")
+    idle_fuel_g_s: float | None = Field(None, gt=0, description="Fuel rate at idle [g/s]; default: the map at idle "
+                                                                "speed and zero torque.")
+    source: str = Field("", description="Where the map comes from (default: its first '#' line).")
+
+
+def build_lookup(params: LookupParams, vehicle, context):
+    from gsi_assess.models.lookup import LookupModel, read_fuel_map, read_full_load  # scipy: only when used
+
+    fuel_map = read_fuel_map(context.resolve_path(params.file, field="model.file"))
+    full_load = None
+    if params.full_load_file:
+        full_load = read_full_load(context.resolve_path(params.full_load_file, field="model.full_load_file"))
+    idle = None if params.idle_fuel_g_s is None else params.idle_fuel_g_s / G_PER_KG
+    source = params.source or (fuel_map.provenance[0] if fuel_map.provenance else f"fuel map {params.file}")
+    return LookupModel.for_vehicle(fuel_map, vehicle, idle_fuel_rate_kg_s=idle, full_load=full_load, source=source)
+
+
+class RampCalibrationParams(BaseModel):
+    """Quadratic surfaces per gear calibrated from pedal-ramp dynamometer recordings (study section 2.1)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    backend: Literal["ramp_calibration"] = "ramp_calibration"
+    recordings: list[str] = Field(min_length=1, description="Recording CSV files (format: "
+                                  "gsi_assess/calibration/FORMAT.md), relative to the dossier; glob patterns such "
+                                  "as dyno/*.csv are expanded. Include an idle recording (gear 0) or give "
+                                  "idle_fuel_g_s.")
+    extrapolate: list[int] = Field(default_factory=list, description="Gears without recordings, extrapolated from "
+                                   "the mapped gears through engine speed × net engine torque (assumption: fuel "
+                                   "rate depends on these alone, the same in every gear).")
+    idle_fuel_g_s: float | None = Field(None, gt=0, description="Fuel rate at idle [g/s]; default: the mean of the "
+                                        "idle recordings.")
+    selection: SelectionSettings = Field(default_factory=SelectionSettings, description="Which samples are used.")
+    fit: FitSettings = Field(default_factory=FitSettings, description="When a gear has enough data to be fitted.")
+    source: str = Field("", description="Where the recordings come from (shown in reports).")
+
+
+def _expand(params: RampCalibrationParams, context) -> list[tuple[str, Path, str]]:
+    """(name relative to the dossier, resolved path, field) of every recording."""
+    base = context.loaded.base_dir
+    out: list[tuple[str, Path, str]] = []
+    for i, item in enumerate(params.recordings):
+        field = f"model.recordings[{i}]"
+        if any(ch in item for ch in "*?["):
+            matches = sorted(p for p in glob.glob(str(base / item)) if os.path.isfile(p))
+            if not matches:
+                raise context.error(f"{item!r} matches no file", field=field, hint="paths are relative to the dossier")
+            names = [Path(os.path.relpath(p, base)).as_posix() for p in matches]
+        else:
+            names = [item]
+        for name in names:
+            path = context.resolve_path(name, field=field)
+            if any(path == p for _, p, _ in out):
+                raise context.error(f"recording {name!r} is listed twice", field=field)
+            out.append((name, path, field))
+    return out
+
+
+def build_ramp_calibration(params: RampCalibrationParams, vehicle, context):
+    tests = []
+    for name, path, _ in _expand(params, context):
+        try:
+            recording = read_recording(path, carbon_mass_fraction=vehicle.fuel.carbon_mass_fraction, name=name)
+        except UserError as exc:  # name the file by its full path in the message
+            raise UserError(exc.message, file=str(path), line=exc.line, field=exc.field, hint=exc.hint) from None
+        tests.extend(all_tests([recording]))
+    idle = None if params.idle_fuel_g_s is None else params.idle_fuel_g_s / G_PER_KG
+    try:
+        calibration = calibrate(tests, vehicle, selection=params.selection, fit=params.fit,
+                                extrapolate=params.extrapolate, idle_fuel_kg_s=idle)
+    except CalibrationRefused as exc:
+        raise context.error(exc.message, field=f"model.{exc.field}" if exc.field else "model", hint=exc.hint) from None
+    source = params.source or calibration.describe_source()
+    return calibration.model(source)
+
+
+@hookimpl
+def gsi_assess_vehicle_models():
+    return [
+        ModelBackendSpec("lookup", LookupParams, build_lookup,
+                         "fuel map on an engine-speed × net-engine-torque grid (CSV), interpolated linearly"),
+        ModelBackendSpec("ramp_calibration", RampCalibrationParams, build_ramp_calibration,
+                         "quadratic surfaces per gear calibrated from pedal-ramp chassis-dynamometer recordings"),
+    ]

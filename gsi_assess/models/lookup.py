@@ -1,0 +1,257 @@
+"""The lookup-table model: a fuel map on an engine-speed × net-engine-torque grid.
+
+The map is a CSV file in long form, one grid point per row (``#`` lines are provenance)::
+
+    # Fuel map of ... measured on ...
+    speed_rpm,torque_Nm,fuel_g_s
+    800,0,0.0815
+    800,10,0.1203
+    ...
+
+Every combination of the speeds and torques that occur must be present once (a complete
+rectangular grid). Net engine torque is the torque delivered to the wheels referred to the
+engine (the study's definition), so driveline losses are inside the map. The full-load
+curve comes from an optional second CSV (``speed_rpm,torque_Nm``), else from the vehicle.
+
+In gear g at road speed v [m/s] with tractive force F [N], the engine runs at ω = v·i_g/r
+and delivers T = F·r/i_g (i_g the overall ratio, r the wheel radius); the fuel rate is the
+map at (ω, T), interpolated linearly (``scipy.interpolate.RegularGridInterpolator``) and
+extrapolated linearly from the edge cells outside the grid, never below zero. The kernel
+asks a model only about traction samples, and flags samples above full load as infeasible
+itself, so the map's values beyond full load matter only for those flagged samples.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import RegularGridInterpolator
+
+from ..errors import UserError
+from ..units import G_PER_KG, RPM_PER_RAD_S
+from ..vehicle import FullLoadCurve
+
+MAP_COLUMNS = ("speed_rpm", "torque_Nm", "fuel_g_s")
+FULL_LOAD_COLUMNS = ("speed_rpm", "torque_Nm")
+
+
+@dataclass(frozen=True, eq=False)
+class FuelMap:
+    """Fuel rate on a rectangular grid of engine speed and net engine torque (SI)."""
+
+    speed_rad_s: np.ndarray
+    """Grid engine speeds [rad/s], strictly increasing."""
+    torque_nm: np.ndarray
+    """Grid net engine torques [N·m], strictly increasing."""
+    fuel_kg_s: np.ndarray
+    """Fuel rate [kg/s], shape (speeds, torques)."""
+    provenance: tuple[str, ...] = ()
+    """The file's ``#`` lines."""
+
+    def interpolator(self) -> RegularGridInterpolator:
+        return RegularGridInterpolator((self.speed_rad_s, self.torque_nm), self.fuel_kg_s, method="linear",
+                                       bounds_error=False, fill_value=None)
+
+    def __call__(self, speed_rad_s, torque_nm) -> np.ndarray:
+        """Fuel rate [kg/s] at engine speed [rad/s] and net torque [N·m] (arrays of one shape)."""
+        omega = np.asarray(speed_rad_s, dtype=float)
+        torque = np.asarray(torque_nm, dtype=float)
+        shape = np.broadcast(omega, torque).shape
+        pts = np.stack([np.broadcast_to(omega, shape).ravel(), np.broadcast_to(torque, shape).ravel()], axis=-1)
+        return np.maximum(self.interpolator()(pts).reshape(shape), 0.0)
+
+
+def fuel_map_from_function(fuel_rate_kg_s, speed_rpm, torque_nm, provenance=()) -> FuelMap:
+    """A map sampled from a function ``fuel_rate_kg_s(omega [rad/s], torque [N·m])`` on the given axes."""
+    omega = np.asarray(speed_rpm, dtype=float) / RPM_PER_RAD_S
+    torque = np.asarray(torque_nm, dtype=float)
+    om, tq = np.meshgrid(omega, torque, indexing="ij")
+    return FuelMap(speed_rad_s=omega, torque_nm=torque, fuel_kg_s=np.asarray(fuel_rate_kg_s(om, tq), dtype=float),
+                   provenance=tuple(provenance))
+
+
+def _read_csv(path: Path, columns: tuple[str, ...], what: str) -> tuple[list[str], np.ndarray, list[int]]:
+    """The ``#`` lines, the named columns as floats (rows × columns) and each row's line number."""
+    source = str(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise UserError(f"{what} not found", file=source) from None
+    except UnicodeDecodeError as exc:
+        raise UserError(f"{what} is not UTF-8 text ({exc.reason})", file=source) from None
+    comments, header, rows, lines = [], None, [], []
+    for no, raw in enumerate(text.splitlines(), start=1):
+        s = raw.strip()
+        if not s:
+            continue
+        if s.startswith("#"):
+            comments.append(s[1:].strip())
+        elif header is None:
+            header = (no, [c.strip() for c in next(csv.reader([s]))])
+        else:
+            rows.append(next(csv.reader([s])))
+            lines.append(no)
+    if header is None:
+        raise UserError(f"{what} has no header row", file=source, hint=f"name the columns {','.join(columns)}")
+    names = {n.lower(): j for j, n in enumerate(header[1])}
+    missing = [c for c in columns if c.lower() not in names]
+    if missing:
+        raise UserError(f"{what}: missing column(s) {', '.join(missing)}", file=source, line=header[0],
+                        field=missing[0], hint=f"the header must name {','.join(columns)}")
+    if not rows:
+        raise UserError(f"{what} holds no data rows", file=source, line=header[0])
+    out = np.empty((len(rows), len(columns)))
+    for i, (row, line) in enumerate(zip(rows, lines)):
+        if len(row) != len(header[1]):
+            raise UserError(f"row has {len(row)} cells, the header has {len(header[1])}", file=source, line=line)
+        for k, col in enumerate(columns):
+            cell = row[names[col.lower()]].strip()
+            try:
+                value = float(cell)
+            except ValueError:
+                raise UserError("empty cell" if not cell else f"not a number: {cell!r}", file=source, line=line,
+                                field=col) from None
+            if not np.isfinite(value):
+                raise UserError(f"missing value ({cell})", file=source, line=line, field=col,
+                                hint="every grid point needs a value")
+            out[i, k] = value
+    return comments, out, lines
+
+
+def read_fuel_map(path: str | Path) -> FuelMap:
+    """Read a fuel-map CSV (see module docstring); every problem is a :class:`UserError` naming line and column."""
+    path = Path(path)
+    source = str(path)
+    comments, data, lines = _read_csv(path, MAP_COLUMNS, "fuel map")
+    rpm, torque, fuel = data[:, 0], data[:, 1], data[:, 2]
+    if (rpm <= 0).any():
+        i = int(np.flatnonzero(rpm <= 0)[0])
+        raise UserError(f"engine speed must be positive, got {rpm[i]:g} rpm", file=source, line=lines[i],
+                        field="speed_rpm")
+    if (fuel < 0).any():
+        i = int(np.flatnonzero(fuel < 0)[0])
+        raise UserError(f"negative fuel rate {fuel[i]:g} g/s", file=source, line=lines[i], field="fuel_g_s")
+    if fuel.max() > 40.0:
+        raise UserError(f"fuel_g_s reaches {fuel.max():g}: that looks like g/h, not g/s", file=source,
+                        line=lines[int(np.argmax(fuel))], field="fuel_g_s", hint="divide g/h by 3600")
+    speeds, torques = np.unique(rpm), np.unique(torque)
+    if len(speeds) < 2 or len(torques) < 2:
+        raise UserError(f"the grid needs at least 2 engine speeds and 2 torques, got {len(speeds)} × {len(torques)}",
+                        file=source, line=lines[0])
+    grid = np.full((len(speeds), len(torques)), np.nan)
+    i_s = np.searchsorted(speeds, rpm)
+    i_t = np.searchsorted(torques, torque)
+    for k in range(len(rpm)):
+        if np.isfinite(grid[i_s[k], i_t[k]]):
+            raise UserError(f"grid point {rpm[k]:g} rpm, {torque[k]:g} N·m appears twice", file=source, line=lines[k])
+        grid[i_s[k], i_t[k]] = fuel[k]
+    holes = np.argwhere(np.isnan(grid))
+    if len(holes):
+        a, b = holes[0]
+        raise UserError(f"incomplete grid: no value at {speeds[a]:g} rpm, {torques[b]:g} N·m ({len(holes)} grid "
+                        f"point(s) missing)", file=source,
+                        hint="give every combination of the speeds and torques used, once")
+    return FuelMap(speed_rad_s=speeds / RPM_PER_RAD_S, torque_nm=torques, fuel_kg_s=grid / G_PER_KG,
+                   provenance=tuple(comments))
+
+
+def write_fuel_map(path: str | Path, fuel_map: FuelMap, provenance=None) -> Path:
+    """Write ``fuel_map`` as CSV in the format :func:`read_fuel_map` reads."""
+    path = Path(path)
+    lines = [f"# {p}" for p in (fuel_map.provenance if provenance is None else provenance)]
+    lines.append(",".join(MAP_COLUMNS))
+    for i, omega in enumerate(fuel_map.speed_rad_s):
+        rpm = f"{omega * RPM_PER_RAD_S:.6g}"
+        for j, torque in enumerate(fuel_map.torque_nm):
+            lines.append(f"{rpm},{torque:.6g},{fuel_map.fuel_kg_s[i, j] * G_PER_KG:.6g}")
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def read_full_load(path: str | Path) -> FullLoadCurve:
+    """Read a full-load CSV (``speed_rpm,torque_Nm``; net engine torque, speeds strictly increasing)."""
+    path = Path(path)
+    _, data, lines = _read_csv(path, FULL_LOAD_COLUMNS, "full-load curve")
+    rpm, torque = data[:, 0], data[:, 1]
+    back = np.flatnonzero(np.diff(rpm) <= 0)
+    if len(back):
+        raise UserError("speed_rpm must be strictly increasing", file=str(path), line=lines[int(back[0]) + 1],
+                        field="speed_rpm")
+    if (torque < 0).any():
+        i = int(np.flatnonzero(torque < 0)[0])
+        raise UserError(f"negative full-load torque {torque[i]:g} N·m", file=str(path), line=lines[i], field="torque_Nm")
+    if len(rpm) < 2:
+        raise UserError("a full-load curve needs at least 2 points", file=str(path))
+    return FullLoadCurve(rpm / RPM_PER_RAD_S, torque)
+
+
+def write_full_load(path: str | Path, curve: FullLoadCurve, provenance=()) -> Path:
+    path = Path(path)
+    lines = [f"# {p}" for p in provenance] + [",".join(FULL_LOAD_COLUMNS)]
+    lines += [f"{w * RPM_PER_RAD_S:.6g},{t:.6g}" for w, t in zip(curve.speed_rad_s, curve.torque_nm)]
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+@dataclass(frozen=True, eq=False)
+class LookupModel:
+    """A vehicle model from a fuel map in engine speed × net torque and the vehicle's gear ratios."""
+
+    fuel_map: FuelMap
+    overall_ratios: tuple[float, ...]
+    """Engine speed / wheel speed of each gear, 1st first [-]."""
+    wheel_radius_m: float
+    idle_fuel_rate_kg_s: float
+    full_load: FullLoadCurve | None = None
+    source: str = ""
+    backend: str = "lookup"
+    _interp: RegularGridInterpolator = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "_interp", self.fuel_map.interpolator())
+
+    @classmethod
+    def for_vehicle(cls, fuel_map: FuelMap, vehicle, *, idle_fuel_rate_kg_s: float | None = None,
+                    full_load: FullLoadCurve | None = None, source: str = "") -> "LookupModel":
+        """The model of ``vehicle`` with ``fuel_map``; idle fuelling default: the map at idle speed, zero torque."""
+        if idle_fuel_rate_kg_s is None:
+            idle_fuel_rate_kg_s = float(fuel_map(vehicle.idle_speed_rad_s, 0.0))
+        return cls(fuel_map=fuel_map, overall_ratios=tuple(vehicle.overall_ratio(g)
+                                                            for g in range(1, vehicle.gear_count + 1)),
+                   wheel_radius_m=vehicle.wheel_radius_m, idle_fuel_rate_kg_s=idle_fuel_rate_kg_s,
+                   full_load=full_load if full_load is not None else vehicle.full_load, source=source)
+
+    def engine_point(self, gear: int, speed_m_s, force_n) -> tuple[np.ndarray, np.ndarray]:
+        """(engine speed [rad/s], net torque [N·m]) in ``gear`` at road speed and tractive force."""
+        ratio = self.overall_ratios[gear - 1]
+        return np.asarray(speed_m_s) * ratio / self.wheel_radius_m, np.asarray(force_n) * self.wheel_radius_m / ratio
+
+    def fuel_rate_kg_s(self, gear: int, speed_m_s: np.ndarray, force_n: np.ndarray) -> np.ndarray:
+        omega, torque = self.engine_point(gear, speed_m_s, force_n)
+        shape = np.broadcast(omega, torque).shape
+        pts = np.stack([np.broadcast_to(omega, shape).ravel(), np.broadcast_to(torque, shape).ravel()], axis=-1)
+        return np.maximum(self._interp(pts).reshape(shape), 0.0)
+
+    def describe(self) -> dict:
+        m = self.fuel_map
+        out = {
+            "backend": self.backend,
+            "source": self.source,
+            "idle_fuel_g_s": self.idle_fuel_rate_kg_s * G_PER_KG,
+            "grid": {
+                "speed_rpm": [float(f"{m.speed_rad_s[0] * RPM_PER_RAD_S:.6g}"),
+                              float(f"{m.speed_rad_s[-1] * RPM_PER_RAD_S:.6g}")],
+                "speed_points": int(len(m.speed_rad_s)),
+                "torque_Nm": [float(m.torque_nm[0]), float(m.torque_nm[-1])],
+                "torque_points": int(len(m.torque_nm)),
+                "interpolation": "linear (scipy RegularGridInterpolator), linear extrapolation outside the grid",
+            },
+            "provenance": list(m.provenance),
+        }
+        if self.full_load is not None:
+            out["full_load"] = {"speed_rpm": [float(f"{w * RPM_PER_RAD_S:.6g}") for w in self.full_load.speed_rad_s],
+                                "torque_Nm": [float(t) for t in self.full_load.torque_nm]}
+        return out
