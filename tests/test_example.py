@@ -84,7 +84,7 @@ def test_report_has_cycle_and_gear_figures_for_every_schedule(example_run):
     _, out, _ = example_run
     html = (out / "report.html").read_text()
     assert html.count("data:image/svg+xml;base64,") >= 4
-    assert "Figure 1.2 – Gear engaged per schedule" in html
+    assert "Figure 4.1.2 – Gear engaged per schedule" in html
     for name in ("STD", "A", "B", "C"):
         assert f"<td>{name}</td>" in html
     assert "SYNTHETIC" in html
