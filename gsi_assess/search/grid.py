@@ -18,7 +18,8 @@ found exactly by dynamic programming along the gear chain.
 from __future__ import annotations
 
 import sys
-from typing import Literal
+from dataclasses import dataclass
+from typing import Callable, Iterable, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -122,7 +123,71 @@ def evaluate_block(problem, tables, pair, candidates: list[np.ndarray], flat: np
             "min_reserve": min_reserve}
 
 
-def run_grid(setting: SearchSetting, params: GridParams, field: str = "search") -> GridSearchResult:
+REJECTION_REASONS = ("not_rising", "post_upshift_speed", "infeasible_samples", "torque_reserve")
+
+
+@dataclass(frozen=True)
+class GridBlockContext:
+    """Everything a block of the grid needs: plain arrays, so it can be shipped to other processes once."""
+
+    constant_fuel: np.ndarray
+    constant_infeasible: int
+    constant_reserve: float
+    traction_intervals: int
+    tables: list
+    pair: list
+    candidates: list
+    hysteresis_m_s: float
+    min_post_upshift_rad_s: float
+    min_torque_reserve_nm: float | None
+
+    def problem_view(self):
+        return _ProblemView(self.constant_fuel, self.constant_infeasible, self.constant_reserve,
+                            self.traction_intervals)
+
+
+@dataclass(frozen=True)
+class _ProblemView:
+    constant_fuel_kg_by_phase: np.ndarray
+    constant_infeasible: int
+    constant_reserve_sum: float
+    traction_intervals: int
+
+
+def evaluate_grid_block(context: GridBlockContext, block: tuple[int, int]) -> dict:
+    """The viable schedules among flat indices [start, stop) of the grid, and why the others fail.
+
+    Pure function of its arguments (no shared state), so blocks can run in any process in any order;
+    the caller concatenates in block order, which makes the result independent of where blocks ran.
+    """
+    flat = np.arange(block[0], block[1])
+    values = evaluate_block(context.problem_view(), context.tables, context.pair, context.candidates, flat)
+    ok_rising = rising(values["upshift_m_s"], context.hysteresis_m_s)
+    ok_post = values["post"] >= context.min_post_upshift_rad_s - 1e-9
+    ok_feasible = values["infeasible"] == 0
+    ok_reserve = (np.ones(len(flat), bool) if context.min_torque_reserve_nm is None
+                  else values["min_reserve"] >= context.min_torque_reserve_nm)
+    ok = ok_rising & ok_post & ok_feasible & ok_reserve
+    return {
+        "rejected": {"not_rising": int((~ok_rising).sum()), "post_upshift_speed": int((~ok_post).sum()),
+                     "infeasible_samples": int((~ok_feasible).sum()), "torque_reserve": int((~ok_reserve).sum())},
+        "index": flat[ok], "fuel": values["fuel"][ok], "reserve": values["mean_reserve"][ok],
+        "post": values["post"][ok], "minres": values["min_reserve"][ok],
+    }
+
+
+def _map_locally(context: GridBlockContext, blocks):
+    return (evaluate_grid_block(context, block) for block in blocks)
+
+
+MapBlocks = Callable[[GridBlockContext, list[tuple[int, int]]], Iterable[dict]]
+"""``map_blocks(context, blocks)``: evaluate :func:`evaluate_grid_block` for every block and yield the
+outcomes *in block order* (e.g. on a Dask cluster: scatter ``context`` once, submit one task per block)."""
+
+
+def run_grid(setting: SearchSetting, params: GridParams, field: str = "search",
+             map_blocks: MapBlocks | None = None) -> GridSearchResult:
+    """Run the grid search; ``map_blocks`` spreads the enumeration (default: this process, in order)."""
     problem = setting.problem(params.hysteresis_kmh)
     center, center_source = _center(setting, params, field)
     candidates = grid_candidates(setting, params, center)
@@ -137,34 +202,23 @@ def run_grid(setting: SearchSetting, params: GridParams, field: str = "search") 
 
     pair = reserve_pair_tables(problem, candidates)
 
-    limit_post = setting.min_post_upshift_rad_s
-    limit_reserve = setting.min_torque_reserve_nm
-    kept = {"index": [], "fuel": [], "reserve": [], "post": [], "minres": []}
-    rejected = {"not_rising": 0, "post_upshift_speed": 0, "infeasible_samples": 0, "torque_reserve": 0}
-    viable = 0
-    for start in range(0, total, ENUMERATION_BLOCK):
-        flat = np.arange(start, min(total, start + ENUMERATION_BLOCK))
-        block = evaluate_block(problem, tables, pair, candidates, flat)
-        ok_rising = rising(block["upshift_m_s"], h)
-        ok_post = block["post"] >= limit_post - 1e-9
-        ok_feasible = block["infeasible"] == 0
-        ok_reserve = np.ones(len(flat), bool) if limit_reserve is None else block["min_reserve"] >= limit_reserve
-        rejected["not_rising"] += int((~ok_rising).sum())
-        rejected["post_upshift_speed"] += int((~ok_post).sum())
-        rejected["infeasible_samples"] += int((~ok_feasible).sum())
-        rejected["torque_reserve"] += int((~ok_reserve).sum())
-        ok = ok_rising & ok_post & ok_feasible & ok_reserve
-        viable += int(ok.sum())
-        kept["index"].append(flat[ok])
-        kept["fuel"].append(block["fuel"][ok])
-        kept["reserve"].append(block["mean_reserve"][ok])
-        kept["post"].append(block["post"][ok])
-        kept["minres"].append(block["min_reserve"][ok])
-        if setting.progress and total > 4 * ENUMERATION_BLOCK:
-            print(f"\rgrid: {min(total, start + ENUMERATION_BLOCK):,} / {total:,} schedules", end="",
+    block_context = GridBlockContext(
+        constant_fuel=problem.constant_fuel_kg_by_phase, constant_infeasible=problem.constant_infeasible,
+        constant_reserve=problem.constant_reserve_sum, traction_intervals=problem.traction_intervals,
+        tables=tables, pair=pair, candidates=candidates, hysteresis_m_s=h,
+        min_post_upshift_rad_s=setting.min_post_upshift_rad_s, min_torque_reserve_nm=setting.min_torque_reserve_nm)
+    blocks = [(start, min(total, start + ENUMERATION_BLOCK)) for start in range(0, total, ENUMERATION_BLOCK)]
+    outcomes = []
+    for done, outcome in enumerate((map_blocks or _map_locally)(block_context, blocks), start=1):
+        outcomes.append(outcome)
+        if setting.progress and len(blocks) > 4:
+            print(f"\rgrid: {min(total, done * ENUMERATION_BLOCK):,} / {total:,} schedules", end="",
                   file=sys.stderr, flush=True)
-    if setting.progress and total > 4 * ENUMERATION_BLOCK:
+    if setting.progress and len(blocks) > 4:
         print(file=sys.stderr)
+    rejected = {key: sum(o["rejected"][key] for o in outcomes) for key in REJECTION_REASONS}
+    viable = sum(len(o["index"]) for o in outcomes)
+    kept = {name: [o[name] for o in outcomes] for name in ("index", "fuel", "reserve", "post", "minres")}
 
     if viable == 0:
         raise UserError(
