@@ -124,7 +124,11 @@ def cmd_schema(args) -> int:
         schema["x-plugin-sections"] = {
             "model": {e.name: e.spec.params_model.model_json_schema() for e in registry.entries("vehicle_model")},
             "schedules": {e.name: e.spec.params_model.model_json_schema() for e in registry.entries("shift_strategy")},
+            "search": {e.name: e.spec.params_model.model_json_schema() for e in registry.entries("search_strategy")},
         }
+        from .measurements import MeasurementsSection
+
+        schema["x-plugin-sections"]["measurements"] = MeasurementsSection.model_json_schema()
     print(json.dumps(schema, indent=2, ensure_ascii=False))
     return EXIT_OK
 

@@ -75,6 +75,11 @@ def dossier_reference() -> str:
     text = model_table(Dossier)
     registry = build_registry(load_entry_points=False)
     text += "### Plugin sections\n\nThe `model` section and each `schedules` entry are validated by the plugin they name.\n\n"
+    from .measurements import MeasurementsSection
+
+    text += model_table(MeasurementsSection, title="section `measurements`")
+    for entry in registry.entries("search_strategy"):
+        text += model_table(entry.spec.params_model, title=f"search strategy `{entry.name}`")
     for entry in registry.entries("vehicle_model"):
         text += model_table(entry.spec.params_model, title=f"model backend `{entry.name}`")
     for entry in registry.entries("shift_strategy"):
