@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..shifting import switch_states
+from ..shifting import SPEED_TOLERANCE_M_S, switch_states
 from ..simulate import GearFields
 
 CHUNK_CANDIDATES = 512
@@ -89,22 +89,56 @@ class ThresholdProblem:
         """Switch states (M, intervals) for candidate thresholds ``speeds_m_s``."""
         return switch_states(self.fields.speed_m_s, speeds_m_s, self.hysteresis_m_s)
 
+    def _compressed(self, lowest: float, highest: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Intervals whose switch state can differ between thresholds in [lowest, highest].
+
+        Where v ≥ highest every candidate switch is on, where v < lowest − h every one is off: those
+        intervals are events of the same kind for all candidates, so of each run of them only the
+        first (where a rising edge would sit) and the last (which sets the state the run hands on)
+        are kept. Returns (kept indices, kept-and-ambiguous mask, always-on mask over all intervals).
+        """
+        v = self.fields.speed_m_s
+        on = v >= highest - SPEED_TOLERANCE_M_S
+        off = v < lowest - self.hysteresis_m_s - SPEED_TOLERANCE_M_S
+        kind = np.where(on, 1, np.where(off, 2, 0)).astype(np.int8)
+        ambiguous = kind == 0
+        n = len(v)
+        prev_kind = np.concatenate(([-1], kind[:-1]))
+        next_kind = np.concatenate((kind[1:], [-1]))
+        keep = ambiguous | (kind != prev_kind) | (kind != next_kind)
+        kept = np.flatnonzero(keep)
+        return kept, ambiguous[kept], on & ~ambiguous
+
     def tables(self, switch: int, speeds_m_s: np.ndarray) -> ThresholdTables:
         """Contributions of switch ``switch`` (0-based; into gear switch+2) for each candidate speed."""
         speeds = np.asarray(speeds_m_s, dtype=float)
         k = switch
         geared_next = self.fields.geared_speed_rad_s[k + 2]
+        if len(speeds) == 0:
+            empty = np.zeros((0, self.phase_count))
+            return ThresholdTables(speeds, empty, np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros(0, int))
+        kept, ambiguous, always_on = self._compressed(float(speeds.min()), float(speeds.max()))
+        # Intervals on for every candidate add the same amount to each: once, outside the loop.
+        on_fuel = (self._d_fuel[k] * always_on) @ self._onehot
+        on_infeasible = int(self._d_infeasible[k][always_on].sum())
+        on_reserve = float(self._d_reserve[k][always_on].sum())
+        d_fuel = (self._d_fuel[k][kept] * ambiguous)[:, None] * self._onehot[kept]
+        d_infeasible = self._d_infeasible[k][kept] * ambiguous
+        d_reserve = self._d_reserve[k][kept] * ambiguous
+        speed_kept = self.fields.speed_m_s[kept]
+        engaged_kept = ~self.declutched[kept]
+        geared_kept = geared_next[kept]
         parts = []
         for start in range(0, len(speeds), CHUNK_CANDIDATES):
-            s = self.states(speeds[start:start + CHUNK_CANDIDATES])
+            s = switch_states(speed_kept, speeds[start:start + CHUNK_CANDIDATES], self.hysteresis_m_s)
             sf = s.astype(np.float64)
-            fuel = (sf * self._d_fuel[k]) @ self._onehot
-            infeasible = s.astype(np.int64) @ self._d_infeasible[k]
-            reserve = sf @ self._d_reserve[k]
+            fuel = sf @ d_fuel + on_fuel
+            infeasible = s.astype(np.int64) @ d_infeasible + on_infeasible
+            reserve = sf @ d_reserve + on_reserve
             rising = s.copy()
             rising[:, 1:] &= ~s[:, :-1]
-            rising &= ~self.declutched[None, :]
-            post = np.where(rising, geared_next[None, :], np.inf).min(axis=1)
+            rising &= engaged_kept[None, :]
+            post = np.where(rising, geared_kept[None, :], np.inf).min(axis=1)
             parts.append((fuel, infeasible, reserve, post, rising.sum(axis=1)))
         cat = [np.concatenate([p[i] for p in parts]) for i in range(5)]
         return ThresholdTables(speeds, *cat)
