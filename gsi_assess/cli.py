@@ -34,7 +34,6 @@ def _registry():
 # ------------------------------------------------------------------ commands
 def cmd_run(args) -> int:
     from .pipeline import run_assessment
-    from .report.json_report import RESULTS_FILE
 
     outcome = run_assessment(args.dossier, outdir=args.output, registry=_registry())
     result = outcome.result

@@ -174,12 +174,6 @@ def _phases_of(cycle_entry):
     return cycle_entry.spec.load().phases
 
 
-def _phase_dict(values, phases, total) -> dict[str, float]:
-    out = {p.name: float(v) for p, v in zip(phases, values)}
-    out["total"] = float(total)
-    return out
-
-
 def _none_if_nan(x) -> float | None:
     x = float(x)
     return None if not np.isfinite(x) else x

@@ -27,7 +27,6 @@ class YamlDocument:
             if isinstance(node, yaml.MappingNode):
                 match = next((v for k, v in node.value if getattr(k, "value", None) == str(key)), None)
                 if match is None:
-                    key_node = None
                     return line
                 node = match
             elif isinstance(node, yaml.SequenceNode) and isinstance(key, int) and 0 <= key < len(node.value):

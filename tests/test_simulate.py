@@ -15,7 +15,6 @@ from gsi_assess.simulate import evaluate, gear_fields, shift_events
 
 @pytest.fixture(scope="module")
 def berlingo(registry):
-    from gsi_assess.context import RunContext
     from gsi_assess.dossier import VehicleSection
     from gsi_assess.builtins.models import QuadraticParams, build_quadratic
 

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from gsi_assess import hookimpl
-from gsi_assess.errors import UserError
 from gsi_assess.models.quadratic import QuadraticModel, coefficients_to_si
 from gsi_assess.specs import ModelBackendSpec
 from gsi_assess.units import G_PER_KG

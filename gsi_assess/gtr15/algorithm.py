@@ -498,7 +498,7 @@ class _Calc:
     # -- §3: initial gears -----------------------------------------------------------------------
 
     def initial_gears(self) -> None:
-        N, v, lab = self.N, self.v, self.lab
+        N, v = self.N, self.v
         g = np.where(v >= 1.0, self.i_max, 0).astype(int)
         g[(v >= 1.0) & (self.i_max == 0)] = -1  # R-PIT-3: no gear possible by speed
         self.dis0 = np.zeros(N, dtype=bool)   # clutch disengaged on a gear set outside the tables

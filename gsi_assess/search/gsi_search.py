@@ -20,7 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from ..errors import UserError
 from ..gsi_logic import gsi_gears
 from ..simulate import evaluate
-from ..units import G_PER_KG, RPM_PER_RAD_S
+from ..units import RPM_PER_RAD_S
 from .common import SearchSetting, fuel_dict
 from .outcome import Out
 

@@ -102,7 +102,6 @@ class ThresholdProblem:
         off = v < lowest - self.hysteresis_m_s - SPEED_TOLERANCE_M_S
         kind = np.where(on, 1, np.where(off, 2, 0)).astype(np.int8)
         ambiguous = kind == 0
-        n = len(v)
         prev_kind = np.concatenate(([-1], kind[:-1]))
         next_kind = np.concatenate((kind[1:], [-1]))
         keep = ambiguous | (kind != prev_kind) | (kind != next_kind)
