@@ -21,7 +21,8 @@ EXIT_OK = 0
 EXIT_INTERNAL = 1
 EXIT_USER = 2
 
-EXTENSION_MODULES = ("gsi_assess.gtr15.cli", "gsi_assess.signing.cli", "gsi_assess.calibration.cli")
+EXTENSION_MODULES = ("gsi_assess.gtr15.cli", "gsi_assess.signing.cli", "gsi_assess.calibration.cli",
+                     "gsi_assess.fleet.cli")
 """Modules that add subcommands through ``register_cli(subparsers)``."""
 
 

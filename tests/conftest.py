@@ -51,3 +51,28 @@ def copy_example(target_dir: Path) -> Path:
 def example_copy(tmp_path) -> Path:
     """A private copy of the example dossier (and its data files) to edit."""
     return copy_example(tmp_path)
+
+
+STUDY_CENTER_KMH = [15.1, 32.7, 50.1, 68.5]
+"""The study's Table 3 STD column [km/h]: the centre of its grid search."""
+
+
+@pytest.fixture(scope="session")
+def nedc_search_setting(registry):
+    """The example vehicle (plugin map) on the NEDC automatic trace at 10 Hz, R83 baseline, 1100 rpm limit."""
+    from gsi_assess.builtins.models import QuadraticParams, build_quadratic
+    from gsi_assess.dossier import VehicleSection
+    from gsi_assess.nedc import nedc_automatic, nedc_manual
+    from gsi_assess.search.common import SearchSetting
+    from gsi_assess.shifting import standard_sequence
+    from gsi_assess.simulate import gear_fields
+
+    supplied = registry.get("vehicle", "berlingo").load()
+    vehicle = VehicleSection.model_validate(supplied["vehicle"]).to_vehicle()
+    model = build_quadratic(QuadraticParams.model_validate(supplied["model"]), vehicle, None)
+    cycle = nedc_automatic().resample(10)
+    fields = gear_fields(cycle, vehicle, model)
+    baseline = standard_sequence(cycle, nedc_manual())
+    setting = SearchSetting(cycle, fields, vehicle, baseline, STUDY_CENTER_KMH, 1100.0, None, ["part1", "part2"])
+    setting.model = model
+    return setting

@@ -5,9 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gsi_assess.nedc import nedc_automatic, nedc_manual
 from gsi_assess.reference_sim import simulate_per_sample
-from gsi_assess.search.common import SearchSetting, rising
+from gsi_assess.search.common import rising
 from gsi_assess.search.dp import DpParams, run_dp
 from gsi_assess.search.genetic import GeneticParams, run_genetic
 from gsi_assess.search.grid import (
@@ -19,26 +18,15 @@ from gsi_assess.search.grid import (
     run_grid,
 )
 from gsi_assess.search.pareto import pareto_indices
-from gsi_assess.shifting import standard_sequence, threshold_gears
-from gsi_assess.simulate import evaluate, gear_fields, shift_events
+from gsi_assess.shifting import threshold_gears
+from gsi_assess.simulate import evaluate, shift_events
 
 STUDY_CENTER = [15.1, 32.7, 50.1, 68.5]  # study Table 3, STD column [km/h]
 
 
 @pytest.fixture(scope="module")
-def setting(registry):
-    from gsi_assess.builtins.models import QuadraticParams, build_quadratic
-    from gsi_assess.dossier import VehicleSection
-
-    supplied = registry.get("vehicle", "berlingo").load()
-    vehicle = VehicleSection.model_validate(supplied["vehicle"]).to_vehicle()
-    model = build_quadratic(QuadraticParams.model_validate(supplied["model"]), vehicle, None)
-    cycle = nedc_automatic().resample(10)
-    fields = gear_fields(cycle, vehicle, model)
-    baseline = standard_sequence(cycle, nedc_manual())
-    s = SearchSetting(cycle, fields, vehicle, baseline, STUDY_CENTER, 1100.0, None, ["part1", "part2"])
-    s.model = model
-    return s
+def setting(nedc_search_setting):
+    return nedc_search_setting
 
 
 @pytest.fixture(scope="module")

@@ -18,8 +18,8 @@ found exactly by dynamic programming along the gear chain.
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
-from typing import Callable, Iterable, Literal
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from typing import Any, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -123,71 +123,106 @@ def evaluate_block(problem, tables, pair, candidates: list[np.ndarray], flat: np
             "min_reserve": min_reserve}
 
 
-REJECTION_REASONS = ("not_rising", "post_upshift_speed", "infeasible_samples", "torque_reserve")
+REJECTION_KEYS = ("not_rising", "post_upshift_speed", "infeasible_samples", "torque_reserve")
+KEPT_KEYS = ("index", "fuel", "reserve", "post", "minres")
+CACHE_BLOCK = 1 << 13
+"""Schedules evaluated at once inside a block: on a 2-core machine a slice of 2^13 schedules runs about
+1.8 times faster per schedule than a block of 2^20, because its temporaries stay in the cache."""
+
+MapBlocks = Callable[[Callable[..., Any], tuple, Sequence[tuple[int, int]]], Iterable[Any]]
+"""``map_blocks(func, shared, spans)``: yields ``func(*shared, np.arange(start, stop))`` for each
+``(start, stop)`` of ``spans``, *in span order* — in this process (:func:`serial_map_blocks`) or,
+e.g., on a Dask cluster (:class:`gsi_assess.fleet.grid.DaskBlockMapper`)."""
 
 
-@dataclass(frozen=True)
-class GridBlockContext:
-    """Everything a block of the grid needs: plain arrays, so it can be shipped to other processes once."""
+def screen_block(problem, tables, pair, candidates, hysteresis_m_s: float, limit_post_rad_s: float,
+                 limit_reserve_nm: float | None, flat: np.ndarray) -> dict[str, Any]:
+    """Evaluate the grid schedules ``flat`` and keep those that meet every constraint.
 
-    constant_fuel: np.ndarray
-    constant_infeasible: int
-    constant_reserve: float
-    traction_intervals: int
-    tables: list
-    pair: list
-    candidates: list
-    hysteresis_m_s: float
-    min_post_upshift_rad_s: float
-    min_torque_reserve_nm: float | None
-
-    def problem_view(self):
-        return _ProblemView(self.constant_fuel, self.constant_infeasible, self.constant_reserve,
-                            self.traction_intervals)
-
-
-@dataclass(frozen=True)
-class _ProblemView:
-    constant_fuel_kg_by_phase: np.ndarray
-    constant_infeasible: int
-    constant_reserve_sum: float
-    traction_intervals: int
-
-
-def evaluate_grid_block(context: GridBlockContext, block: tuple[int, int]) -> dict:
-    """The viable schedules among flat indices [start, stop) of the grid, and why the others fail.
-
-    Pure function of its arguments (no shared state), so blocks can run in any process in any order;
-    the caller concatenates in block order, which makes the result independent of where blocks ran.
+    Returns the rejection counts per constraint, the number viable, and the flat index, fuel per
+    phase [kg], mean and minimum torque reserve [N·m] and post-upshift speed [rad/s] of the viable
+    ones (in the order of ``flat``): the body of ``run_grid``'s loop. ``flat`` is evaluated in
+    slices of :data:`CACHE_BLOCK` schedules, whose temporaries stay in the core's cache; slicing
+    changes nothing in the result.
     """
-    flat = np.arange(block[0], block[1])
-    values = evaluate_block(context.problem_view(), context.tables, context.pair, context.candidates, flat)
-    ok_rising = rising(values["upshift_m_s"], context.hysteresis_m_s)
-    ok_post = values["post"] >= context.min_post_upshift_rad_s - 1e-9
-    ok_feasible = values["infeasible"] == 0
-    ok_reserve = (np.ones(len(flat), bool) if context.min_torque_reserve_nm is None
-                  else values["min_reserve"] >= context.min_torque_reserve_nm)
+    slices = [flat[i:i + CACHE_BLOCK] for i in range(0, len(flat), CACHE_BLOCK)] or [flat]
+    parts = [_screen(problem, tables, pair, candidates, hysteresis_m_s, limit_post_rad_s, limit_reserve_nm, part)
+             for part in slices]
+    if len(parts) == 1:
+        return parts[0]
+    return {
+        "rejected": {key: sum(p["rejected"][key] for p in parts) for key in REJECTION_KEYS},
+        "viable": sum(p["viable"] for p in parts),
+        **{key: np.concatenate([p[key] for p in parts]) for key in KEPT_KEYS},
+    }
+
+
+def reduce_block(problem, tables, pair, candidates, hysteresis_m_s: float, limit_post_rad_s: float,
+                 limit_reserve_nm: float | None, flat: np.ndarray) -> dict[str, Any]:
+    """:func:`screen_block`, keeping of the viable schedules only those that can end up in the result:
+    the block's Pareto front and its best (lowest fuel, then lowest flat index), in flat-index order.
+
+    The grid's best is the best of the blocks' bests, and a schedule dominated inside its block is
+    dominated in the grid, so the front and best over the blocks' survivors — taken in block order —
+    are exactly those over all viable schedules (ties included: survivors keep their order). What
+    crosses the network is a few hundred schedules per block instead of every viable one.
+    """
+    block = screen_block(problem, tables, pair, candidates, hysteresis_m_s, limit_post_rad_s, limit_reserve_nm,
+                         flat)
+    if block["viable"] == 0:
+        return block
+    fuel_total = block["fuel"].sum(axis=1)
+    keep = np.zeros(block["viable"], bool)
+    keep[pareto_indices(fuel_total, block["reserve"])] = True
+    keep[int(np.lexsort((block["index"], fuel_total))[0])] = True
+    return {**block, **{key: block[key][keep] for key in KEPT_KEYS}}
+
+
+def _screen(problem, tables, pair, candidates, hysteresis_m_s, limit_post_rad_s, limit_reserve_nm, flat):
+    block = evaluate_block(problem, tables, pair, candidates, flat)
+    ok_rising = rising(block["upshift_m_s"], hysteresis_m_s)
+    ok_post = block["post"] >= limit_post_rad_s - 1e-9
+    ok_feasible = block["infeasible"] == 0
+    ok_reserve = np.ones(len(flat), bool) if limit_reserve_nm is None else block["min_reserve"] >= limit_reserve_nm
     ok = ok_rising & ok_post & ok_feasible & ok_reserve
     return {
         "rejected": {"not_rising": int((~ok_rising).sum()), "post_upshift_speed": int((~ok_post).sum()),
                      "infeasible_samples": int((~ok_feasible).sum()), "torque_reserve": int((~ok_reserve).sum())},
-        "index": flat[ok], "fuel": values["fuel"][ok], "reserve": values["mean_reserve"][ok],
-        "post": values["post"][ok], "minres": values["min_reserve"][ok],
+        "viable": int(ok.sum()),
+        "index": flat[ok],
+        "fuel": block["fuel"][ok],
+        "reserve": block["mean_reserve"][ok],
+        "post": block["post"][ok],
+        "minres": block["min_reserve"][ok],
     }
 
 
-def _map_locally(context: GridBlockContext, blocks):
-    return (evaluate_grid_block(context, block) for block in blocks)
+def block_spans(total: int, block_size: int) -> list[tuple[int, int]]:
+    """``[(start, stop), …]`` covering ``range(total)`` in blocks of ``block_size``."""
+    if block_size < 1:
+        raise ValueError(f"block_size must be at least 1, got {block_size}")
+    return [(start, min(total, start + block_size)) for start in range(0, total, block_size)]
 
 
-MapBlocks = Callable[[GridBlockContext, list[tuple[int, int]]], Iterable[dict]]
-"""``map_blocks(context, blocks)``: evaluate :func:`evaluate_grid_block` for every block and yield the
-outcomes *in block order* (e.g. on a Dask cluster: scatter ``context`` once, submit one task per block)."""
+def _apply(func, shared, start: int, stop: int):
+    return func(*shared, np.arange(start, stop))
 
 
-def run_grid(setting: SearchSetting, params: GridParams, field: str = "search",
-             map_blocks: MapBlocks | None = None) -> GridSearchResult:
-    """Run the grid search; ``map_blocks`` spreads the enumeration (default: this process, in order)."""
+def serial_map_blocks(func, shared: tuple, spans: Sequence[tuple[int, int]]) -> Iterator:
+    """The in-process block mapper: the blocks one after another."""
+    for start, stop in spans:
+        yield _apply(func, shared, start, stop)
+
+
+def run_grid(setting: SearchSetting, params: GridParams, field: str = "search", *,
+             map_blocks: MapBlocks | None = None, block_size: int | None = None) -> GridSearchResult:
+    """Run the grid search.
+
+    :param map_blocks: evaluates the blocks (default: this process, in order); blocks are pure
+        functions of the shared tables, so any mapper that keeps span order gives the same result.
+    :param block_size: schedules per block (default: the mapper's ``block_size(total)`` if it has
+        one, else :data:`ENUMERATION_BLOCK`).
+    """
     problem = setting.problem(params.hysteresis_kmh)
     center, center_source = _center(setting, params, field)
     candidates = grid_candidates(setting, params, center)
@@ -202,23 +237,25 @@ def run_grid(setting: SearchSetting, params: GridParams, field: str = "search",
 
     pair = reserve_pair_tables(problem, candidates)
 
-    block_context = GridBlockContext(
-        constant_fuel=problem.constant_fuel_kg_by_phase, constant_infeasible=problem.constant_infeasible,
-        constant_reserve=problem.constant_reserve_sum, traction_intervals=problem.traction_intervals,
-        tables=tables, pair=pair, candidates=candidates, hysteresis_m_s=h,
-        min_post_upshift_rad_s=setting.min_post_upshift_rad_s, min_torque_reserve_nm=setting.min_torque_reserve_nm)
-    blocks = [(start, min(total, start + ENUMERATION_BLOCK)) for start in range(0, total, ENUMERATION_BLOCK)]
-    outcomes = []
-    for done, outcome in enumerate((map_blocks or _map_locally)(block_context, blocks), start=1):
-        outcomes.append(outcome)
-        if setting.progress and len(blocks) > 4:
-            print(f"\rgrid: {min(total, done * ENUMERATION_BLOCK):,} / {total:,} schedules", end="",
-                  file=sys.stderr, flush=True)
-    if setting.progress and len(blocks) > 4:
+    if block_size is None:
+        sizer = getattr(map_blocks, "block_size", None)
+        block_size = sizer(total) if callable(sizer) else ENUMERATION_BLOCK
+    spans = block_spans(total, block_size)
+    shared = (problem, tables, pair, candidates, h, setting.min_post_upshift_rad_s, setting.min_torque_reserve_nm)
+    kept: dict[str, list] = {key: [] for key in KEPT_KEYS}
+    rejected = dict.fromkeys(REJECTION_KEYS, 0)
+    viable = 0
+    show = setting.progress and total > 4 * ENUMERATION_BLOCK
+    for (_, stop), block in zip(spans, (map_blocks or serial_map_blocks)(reduce_block, shared, spans), strict=True):
+        for key in REJECTION_KEYS:
+            rejected[key] += block["rejected"][key]
+        viable += block["viable"]
+        for key in KEPT_KEYS:
+            kept[key].append(block[key])
+        if show:
+            print(f"\rgrid: {stop:,} / {total:,} schedules", end="", file=sys.stderr, flush=True)
+    if show:
         print(file=sys.stderr)
-    rejected = {key: sum(o["rejected"][key] for o in outcomes) for key in REJECTION_REASONS}
-    viable = sum(len(o["index"]) for o in outcomes)
-    kept = {name: [o[name] for o in outcomes] for name in ("index", "fuel", "reserve", "post", "minres")}
 
     if viable == 0:
         raise UserError(

@@ -1,0 +1,129 @@
+"""Batch inputs: the fleet file format, folders and files; bad input is a clear UserError (exit 2)."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+import yaml
+
+from gsi_assess.errors import UserError
+from gsi_assess.fleet.fleetfile import collect_inputs, load_fleet_file
+
+REPO = Path(__file__).resolve().parents[1]
+EXAMPLE = REPO / "examples" / "berlingo" / "dossier.yaml"
+
+
+def _dossiers(folder: Path, names=("a", "b")) -> list[Path]:
+    folder.mkdir(parents=True, exist_ok=True)
+    out = []
+    for name in names:
+        target = folder / f"{name}.yaml"
+        shutil.copy(EXAMPLE, target)
+        out.append(target)
+    return out
+
+
+def _fleet(tmp_path: Path, entries, **extra) -> Path:
+    doc = {"format": "gsi-assess-fleet", "format_version": 1, **extra, "dossiers": entries}
+    path = tmp_path / "fleet.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    return path
+
+
+def test_fleet_file_gives_items_with_registrations_labels_and_ids(tmp_path):
+    _dossiers(tmp_path / "d")
+    fleet = _fleet(tmp_path, [
+        {"dossier": "d/a.yaml", "registrations": 120, "vehicle": "Van", "variant": "L1"},
+        {"dossier": "d/b.yaml", "registrations": 0, "id": "second"},
+    ], title="T", target_g_co2_km=8)
+    batch = collect_inputs([fleet])
+    assert batch.weighted and batch.fleet.title == "T" and batch.fleet.target_g_co2_km == 8
+    a, b = batch.items
+    assert (a.key, a.registrations, a.vehicle, a.variant) == ("a", 120, "Van", "L1")
+    assert (b.key, b.registrations, b.vehicle) == ("second", 0, None)
+    assert a.dossier == (tmp_path / "d" / "a.yaml").resolve()
+
+
+def test_folder_takes_dossiers_and_skips_other_yaml_formats(tmp_path):
+    _dossiers(tmp_path / "d", ("b", "a"))
+    (tmp_path / "d" / "fleet.yaml").write_text("format: gsi-assess-fleet\nformat_version: 1\ndossiers: []\n")
+    (tmp_path / "d" / "broken.yaml").write_text("this: [is not closed\n")  # kept: fails as a dossier
+    (tmp_path / "d" / "notes.txt").write_text("not yaml")
+    batch = collect_inputs([tmp_path / "d"])
+    assert [i.key for i in batch.items] == ["a", "b", "broken"]
+    assert [p.name for p in batch.ignored] == ["fleet.yaml"]
+    assert not batch.weighted and all(i.registrations is None for i in batch.items)
+
+
+def test_same_stem_in_two_folders_gets_unique_keys(tmp_path):
+    a = _dossiers(tmp_path / "x", ("dossier",))
+    b = _dossiers(tmp_path / "y", ("dossier",))
+    batch = collect_inputs([*a, *b, a[0]])  # the repeated file is assessed once
+    assert [i.key for i in batch.items] == ["dossier", "dossier-2"]
+
+
+@pytest.mark.parametrize("entries, extra, field, words", [
+    ([{"dossier": "d/a.yaml"}], {}, "dossiers[0].registrations", "Field required"),
+    ([{"dossier": "d/a.yaml", "registrations": -3}], {}, "dossiers[0].registrations", "greater than or equal"),
+    ([{"dossier": "d/a.yaml", "registrations": "many"}], {}, "dossiers[0].registrations", "integer"),
+    ([{"dossier": "d/a.yaml", "registrations": 1, "colour": "red"}], {}, "dossiers[0].colour", "Extra inputs"),
+    ([{"dossier": "d/missing.yaml", "registrations": 1}], {}, "dossiers[0].dossier", "not found"),
+    ([{"dossier": "d/a.yaml", "registrations": 1, "id": "../up"}], {}, "dossiers[0].id", "folder name"),
+    ([{"dossier": "d/a.yaml", "registrations": 1, "id": "x"}, {"dossier": "d/b.yaml", "registrations": 1, "id": "x"}],
+     {}, "dossiers[1].id", "already used"),
+    ([{"dossier": "d/a.yaml", "registrations": 1}, {"dossier": "d/../d/a.yaml", "registrations": 2}],
+     {}, "dossiers[1].dossier", "already listed"),
+    ([], {}, "dossiers", "at least 1"),
+    ([{"dossier": "d/a.yaml", "registrations": 1}], {"target_g_co2_km": 0}, "target_g_co2_km", "greater than"),
+    ([{"dossier": "d/a.yaml", "registrations": 1}], {"format_version": 2}, "format_version", "1"),
+])
+def test_bad_fleet_files_name_the_field_and_line(tmp_path, entries, extra, field, words):
+    _dossiers(tmp_path / "d")
+    fleet = _fleet(tmp_path, entries, **extra)
+    with pytest.raises(UserError) as info:
+        collect_inputs([fleet])
+    err = info.value
+    assert err.field == field, str(err)
+    assert words in str(err)
+    assert err.file == str(fleet)
+    assert err.line is not None
+
+
+def test_malformed_fleet_file_is_a_user_error_with_line(tmp_path):
+    path = tmp_path / "fleet.yaml"
+    path.write_text("format: gsi-assess-fleet\nformat_version: 1\ndossiers:\n  - dossier: [x\n")
+    with pytest.raises(UserError, match="malformed YAML"):
+        load_fleet_file(path)
+
+
+def test_fleet_file_must_be_alone(tmp_path):
+    d = _dossiers(tmp_path / "d")
+    fleet = _fleet(tmp_path, [{"dossier": "d/a.yaml", "registrations": 1}])
+    with pytest.raises(UserError, match="only input"):
+        collect_inputs([fleet, d[1]])
+
+
+def test_missing_path_and_empty_folder(tmp_path):
+    with pytest.raises(UserError, match="not found"):
+        collect_inputs([tmp_path / "nope.yaml"])
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(UserError, match="no dossier"):
+        collect_inputs([tmp_path / "empty"])
+    with pytest.raises(UserError, match="no dossiers given"):
+        collect_inputs([])
+
+
+def test_cli_bad_fleet_file_exits_2_and_writes_nothing(tmp_path, monkeypatch, capsys):
+    import gsi_assess.cli as cli
+
+    if "gsi_assess.fleet.cli" not in cli.EXTENSION_MODULES:
+        monkeypatch.setattr(cli, "EXTENSION_MODULES", cli.EXTENSION_MODULES + ("gsi_assess.fleet.cli",))
+    _dossiers(tmp_path / "d")
+    fleet = _fleet(tmp_path, [{"dossier": "d/a.yaml", "registrations": -1}])
+    out = tmp_path / "out"
+    assert cli.main(["batch", str(fleet), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "dossiers[0].registrations" in err and "Traceback" not in err
+    assert not out.exists()
