@@ -346,3 +346,20 @@ def test_fleet_report_edge_cases_render(tmp_path):
     assert weighted.stats[0].weighted_co2_saving_g_km == pytest.approx(3.0)  # (3 × 4 + 1 × 0) / 4
     html = render_fleet_html(weighted)
     assert "1 variant(s) have no schedule that meets" in html
+
+
+def test_fleet_report_is_signed_when_the_fleet_file_asks(tmp_path, client):
+    from gsi_assess.fleet import run_batch
+    from gsi_assess.signing.verify import extract_attachments, verify_pdf
+
+    fleet = small_fleet(tmp_path / "in", 2)
+    doc = yaml.safe_load(fleet.read_text(encoding="utf-8"))
+    doc["signing"] = {"test_pki": "keys", "reason": "fleet assessment (test)"}
+    fleet.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    outcome = run_batch([fleet], outdir=tmp_path / "out", client=client, progress=None)
+    pdf = tmp_path / "out" / "fleet-report.pdf"
+    assert outcome.ok and pdf.is_file()
+    report = verify_pdf(pdf, trust_roots=[tmp_path / "in" / "keys" / "root.pem"])
+    assert report.ok, report.problems
+    files = extract_attachments(pdf.read_bytes())
+    assert fleet.name in files and "fleet-summary.csv" in files

@@ -100,3 +100,14 @@ def test_mapper_yields_in_order_and_cleans_up_when_stopped_early(client):
     gen.close()  # cancels the outstanding blocks, releases the scattered data
     assert list(mapper(block_sum, (0,), [])) == []
     assert mapper.scatters == 2
+
+
+def test_distributed_genetic_equals_the_single_process_run(setting, client):
+    from gsi_assess.fleet.grid import DaskBlockMapper
+    from gsi_assess.search.genetic import GeneticParams, run_genetic
+    from gsi_assess.search.grid import serial_map_blocks
+
+    params = GeneticParams(center_kmh=STUDY_CENTER_KMH, seed=5, population=24, generations=6)
+    reference = run_genetic(setting, params)
+    assert run_genetic(setting, params, map_blocks=serial_map_blocks, batch=5) == reference
+    assert run_genetic(setting, params, map_blocks=DaskBlockMapper(client), batch=8) == reference

@@ -193,7 +193,8 @@ def _batch_record(outcome_dossiers: list[DossierOutcome], summary: FleetSummary,
     }
 
 
-def write_fleet_outputs(summary: FleetSummary, outdir: Path, record: dict | None = None) -> list[Path]:
+def write_fleet_outputs(summary: FleetSummary, outdir: Path, record: dict | None = None,
+                        batch: BatchInput | None = None) -> list[Path]:
     """Write the fleet summary (CSV, Parquet), the fleet report and the batch record atomically.
 
     Everything is written into a staging folder in ``outdir`` first and moved into place only
@@ -204,6 +205,8 @@ def write_fleet_outputs(summary: FleetSummary, outdir: Path, record: dict | None
     try:
         names = write_tables(summary, staging)
         names += write_fleet_html(summary, staging)
+        if batch is not None and batch.fleet is not None and batch.fleet.signing is not None:
+            names += write_fleet_pdf(summary, staging, batch, names)
         if record is not None:
             (staging / BATCH_FILE).write_text(json.dumps(record, indent=2, ensure_ascii=False) + "\n",
                                               encoding="utf-8")
@@ -215,6 +218,36 @@ def write_fleet_outputs(summary: FleetSummary, outdir: Path, record: dict | None
         return final
     finally:
         shutil.rmtree(staging, ignore_errors=True)
+
+
+def write_fleet_pdf(summary: FleetSummary, staging: Path, batch: BatchInput, written: list[str]) -> list[str]:
+    """``fleet-report.pdf``: the fleet report, the fleet file and the summary tables embedded, signed."""
+
+    from ..report.pdf_report import render_and_sign, signer_for
+    from .report import render_fleet_html
+
+    fleet, source = batch.fleet, batch.source
+
+    def resolve(value, field):
+        path = (source.parent / value).resolve()
+        if not path.is_file():
+            raise UserError(f"file {value!r} not found", file=source, field=field,
+                            hint="paths are relative to the fleet file")
+        return path
+
+    signer = signer_for(fleet.signing, source.parent, resolve, field_prefix="signing")
+    attachments = [(source.name, source.read_bytes(), "fleet file")]
+    attachments += [(name, (staging / name).read_bytes(), "fleet summary") for name in written
+                    if name.endswith((".csv", ".parquet"))]
+    day = fleet.report_date or dt.date(2000, 1, 1)
+    signed = render_and_sign(render_fleet_html(summary, for_pdf=True), attachments, signer, fleet.signing,
+                             fixed_time=dt.datetime.combine(day, dt.time(12, 0), tzinfo=dt.timezone.utc),
+                             location=None)
+    (staging / FLEET_PDF).write_bytes(signed)
+    return [FLEET_PDF]
+
+
+FLEET_PDF = "fleet-report.pdf"
 
 
 def _from_report(item: BatchItem, outdir: Path, report: dict, reason: str | None) -> DossierOutcome:
@@ -279,7 +312,7 @@ def run_batch(inputs: list[str | Path] | BatchInput, *, outdir: str | Path | Non
     ordered = [outcomes[item.key] for item in batch.items]
     summary = build_summary(batch, ordered)
     seconds = time.perf_counter() - started
-    files = write_fleet_outputs(summary, out, _batch_record(ordered, summary, cluster, seconds))
+    files = write_fleet_outputs(summary, out, _batch_record(ordered, summary, cluster, seconds), batch)
     outcome = BatchOutcome(outdir=out, dossiers=ordered, summary=summary, files=files, cluster=cluster,
                            seconds=seconds)
     meter.say(f"{outcome.count(STATUS_RAN)} ran, {outcome.count(STATUS_SKIPPED)} up to date, "

@@ -11,6 +11,7 @@ registrations and optional labels::
     prepared_by: Example Technical Service   # optional
     target_g_co2_km: 10             # optional; the complementary-measures target (Regulation (EC) No 443/2009)
     remarks: [free text, ...]       # optional
+    signing: {test_pki: keys}       # optional: also write a signed fleet-report.pdf (as a dossier's outputs.signing)
     dossiers:
       - dossier: dossiers/v001.yaml # path, relative to the fleet file
         registrations: 1259         # new registrations of the variant (weights the fleet mean)
@@ -33,6 +34,7 @@ from typing import Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
+from ..dossier import SigningSection
 from ..errors import UserError
 from ..validation import validate
 from ..yamlsource import YamlDocument, read_yaml
@@ -84,6 +86,8 @@ class FleetFile(BaseModel):
                                    description="CO2 reduction the fleet's complementary measures must find "
                                                "[g/km] (Regulation (EC) No 443/2009: 10).")
     remarks: list[str] = Field(default_factory=list, description="Remarks printed in the fleet report.")
+    signing: SigningSection | None = Field(None, description="Sign a fleet-report.pdf as the single reports are "
+                                                             "(test_pki, pkcs12 or key + certificate).")
     dossiers: list[FleetEntry] = Field(min_length=1, description="The fleet's dossiers.")
 
 

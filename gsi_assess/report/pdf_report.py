@@ -41,31 +41,46 @@ def attachments_for(result: AssessmentResult, plan) -> list[tuple[str, bytes, st
 
 def load_report_signer(plan):
     """The signer the dossier's ``outputs.signing`` names (a test PKI is created on first use)."""
+    return signer_for(plan.loaded.dossier.outputs.signing, plan.loaded.base_dir, plan.context.resolve_path)
+
+
+def signer_for(signing, base_dir: Path, resolve_path, field_prefix: str = "outputs.signing"):
+    """Load the signer a :class:`~gsi_assess.dossier.SigningSection` names.
+
+    :param base_dir: folder relative paths (and a test PKI) resolve against.
+    :param resolve_path: ``resolve_path(value, field=...) -> Path``, which reports a missing file.
+    """
     from ..signing.keys import TestPki, create_test_pki, load_signer, resolve_passphrase
 
-    signing = plan.loaded.dossier.outputs.signing
-    ctx = plan.context
-    base = plan.loaded.base_dir
     if signing.test_pki:
-        pki = TestPki.at((base / signing.test_pki).resolve())
+        pki = TestPki.at((base_dir / signing.test_pki).resolve())
         if not pki.exists():
             pki = create_test_pki(pki.outdir)
         passphrase = pki.passphrase_file.read_text(encoding="utf-8").splitlines()[0].strip()
         return load_signer(pkcs12_file=pki.pkcs12, passphrase=passphrase)
     passphrase = resolve_passphrase(signing.passphrase_env, what="signing key")
     if signing.pkcs12:
-        return load_signer(pkcs12_file=ctx.resolve_path(signing.pkcs12, field="outputs.signing.pkcs12"),
+        return load_signer(pkcs12_file=resolve_path(signing.pkcs12, field=f"{field_prefix}.pkcs12"),
                            passphrase=passphrase)
     return load_signer(
-        key_file=ctx.resolve_path(signing.key, field="outputs.signing.key"),
-        cert_file=ctx.resolve_path(signing.certificate, field="outputs.signing.certificate"),
-        chain_files=[ctx.resolve_path(c, field=f"outputs.signing.chain[{i}]") for i, c in enumerate(signing.chain)],
+        key_file=resolve_path(signing.key, field=f"{field_prefix}.key"),
+        cert_file=resolve_path(signing.certificate, field=f"{field_prefix}.certificate"),
+        chain_files=[resolve_path(c, field=f"{field_prefix}.chain[{i}]") for i, c in enumerate(signing.chain)],
         passphrase=passphrase,
     )
 
 
+def render_and_sign(html: str, attachments, signer, signing, *, fixed_time, location: str | None) -> bytes:
+    """Render ``html`` with its attachments and sign it (the same path for dossier and fleet reports)."""
+    from ..signing.pdf import render_pdf, sign_pdf
+
+    pdf = render_pdf(html, base_url=".", attachments=attachments, fixed_time=fixed_time)
+    return sign_pdf(pdf, signer, reason=signing.reason, location=signing.location or location or None,
+                    signing_time=dt.datetime.now(dt.timezone.utc).replace(microsecond=0))
+
+
 def write_pdf(result: AssessmentResult, staging: Path, context: dict) -> list[str]:
-    from ..signing.pdf import build_manifest, render_pdf, sign_pdf
+    from ..signing.pdf import build_manifest
     from .html_report import render_html
 
     plan = context["plan"]
@@ -78,12 +93,7 @@ def write_pdf(result: AssessmentResult, staging: Path, context: dict) -> list[st
     manifest = build_manifest(attachments)
     html = render_html(result, context, for_pdf=True, manifest=manifest, signer=signer)
     report_day = dt.datetime.combine(d.assessment.report_date, dt.time(12, 0), tzinfo=dt.timezone.utc)
-    pdf = render_pdf(html, base_url=str(staging), attachments=attachments, fixed_time=report_day)
-    signing = d.outputs.signing
-    try:
-        signed = sign_pdf(pdf, signer, reason=signing.reason, location=signing.location or d.assessment.place or None,
-                          signing_time=dt.datetime.now(dt.timezone.utc).replace(microsecond=0))
-    except UserError:
-        raise
+    signed = render_and_sign(html, attachments, signer, d.outputs.signing, fixed_time=report_day,
+                             location=d.assessment.place)
     (staging / REPORT_FILE).write_bytes(signed)
     return [REPORT_FILE]

@@ -39,7 +39,27 @@ class GeneticParams(BaseModel):
     chosen_name: str = Field("OPT-GA", min_length=1, description="Name of the chosen schedule in the results.")
 
 
-def run_genetic(setting: SearchSetting, params: GeneticParams, field: str = "search") -> GeneticSearchResult:
+def _evaluate_rows(problem, x, bands, rows):
+    """One batch of a population (picklable, for block mappers)."""
+    return problem.evaluate_direct(x[rows], bands)
+
+
+def _evaluate_population(problem, x, bands, map_blocks, batch: int) -> dict:
+    if map_blocks is None:
+        return problem.evaluate_direct(x, bands)
+    spans = [(start, min(len(x), start + batch)) for start in range(0, len(x), batch)]
+    parts = list(map_blocks(_evaluate_rows, (problem, x, bands), spans))
+    return {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+
+
+def run_genetic(setting: SearchSetting, params: GeneticParams, field: str = "search", *,
+                map_blocks=None, batch: int = 16) -> GeneticSearchResult:
+    """NSGA-II over continuous upshift speeds.
+
+    :param map_blocks: a block mapper (:data:`gsi_assess.search.grid.MapBlocks`) to spread each
+        population's evaluation, ``batch`` schedules per task (e.g. on Dask); the result is the same
+        as in one process, since every schedule is evaluated independently and in order.
+    """
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.problem import Problem
     from pymoo.optimize import minimize
@@ -54,6 +74,7 @@ def run_genetic(setting: SearchSetting, params: GeneticParams, field: str = "sea
     lower = np.array([e.min() for e in ends])
     upper = np.array([e.max() for e in ends])
     h = problem.hysteresis_m_s
+    bands = list(zip(lower, upper))  # fixed evaluation bands: results independent of batching
     limit = setting.min_post_upshift_rad_s
     seen: list[tuple[np.ndarray, dict]] = []
 
@@ -62,7 +83,7 @@ def run_genetic(setting: SearchSetting, params: GeneticParams, field: str = "sea
             super().__init__(n_var=len(lower), n_obj=2, n_ieq_constr=len(lower) + 1, xl=lower, xu=upper)
 
         def _evaluate(self, x, out, *args, **kwargs):
-            r = problem.evaluate_direct(x)
+            r = _evaluate_population(problem, x, bands, map_blocks, batch)
             fuel_g = r["fuel_kg_by_phase"].sum(axis=1) * 1000.0
             gaps = [x[:, k - 1] + h - x[:, k] + 1e-6 for k in range(1, x.shape[1])]
             post = np.where(np.isfinite(r["min_post_upshift_rad_s"]), r["min_post_upshift_rad_s"], 1e9)

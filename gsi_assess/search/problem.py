@@ -108,15 +108,23 @@ class ThresholdProblem:
         kept = np.flatnonzero(keep)
         return kept, ambiguous[kept], on & ~ambiguous
 
-    def tables(self, switch: int, speeds_m_s: np.ndarray) -> ThresholdTables:
-        """Contributions of switch ``switch`` (0-based; into gear switch+2) for each candidate speed."""
+    def tables(self, switch: int, speeds_m_s: np.ndarray, band: tuple[float, float] | None = None) -> ThresholdTables:
+        """Contributions of switch ``switch`` (0-based; into gear switch+2) for each candidate speed.
+
+        ``band`` (lowest, highest) [m/s] must contain every candidate; it fixes which intervals are
+        evaluated, so results do not depend on how candidates are batched (default: the candidates' own
+        range).
+        """
         speeds = np.asarray(speeds_m_s, dtype=float)
         k = switch
         geared_next = self.fields.geared_speed_rad_s[k + 2]
         if len(speeds) == 0:
             empty = np.zeros((0, self.phase_count))
             return ThresholdTables(speeds, empty, np.zeros(0, np.int64), np.zeros(0), np.zeros(0), np.zeros(0, int))
-        kept, ambiguous, always_on = self._compressed(float(speeds.min()), float(speeds.max()))
+        lowest, highest = band if band is not None else (float(speeds.min()), float(speeds.max()))
+        if speeds.min() < lowest - 1e-12 or speeds.max() > highest + 1e-12:
+            raise ValueError("candidate speeds outside the given band")
+        kept, ambiguous, always_on = self._compressed(lowest, highest)
         # Intervals on for every candidate add the same amount to each: once, outside the loop.
         on_fuel = (self._d_fuel[k] * always_on) @ self._onehot
         on_infeasible = int(self._d_infeasible[k][always_on].sum())
@@ -161,7 +169,7 @@ class ThresholdProblem:
         return out
 
     # ------------------------------------------------------------- direct
-    def evaluate_direct(self, upshift_m_s: np.ndarray) -> dict[str, np.ndarray]:
+    def evaluate_direct(self, upshift_m_s: np.ndarray, bands=None) -> dict[str, np.ndarray]:
         """Fuel [kg] per phase, infeasible count, mean reserve and post-upshift speed of schedules
         (S, G−1) computed from their own switch states (for continuous searches)."""
         u = np.atleast_2d(np.asarray(upshift_m_s, dtype=float))
@@ -170,7 +178,7 @@ class ThresholdProblem:
         reserve = np.full(len(u), self.constant_reserve_sum)
         post = np.full(len(u), np.inf)
         for k in range(self.gear_count - 1):
-            t = self.tables(k, u[:, k])
+            t = self.tables(k, u[:, k], None if bands is None else bands[k])
             fuel += t.fuel_kg_by_phase
             infeasible += t.infeasible
             reserve += t.reserve_sum_nm_intervals
