@@ -10,7 +10,6 @@ from __future__ import annotations
 import datetime as dt
 from pathlib import Path
 
-from ..errors import UserError
 from ..results import AssessmentResult
 from .json_report import RESULTS_FILE, results_json
 
