@@ -42,7 +42,8 @@ from .simulate import evaluate, gear_fields, shift_events, trace
 from .units import G_PER_KG, M_PER_KM, rad_s_to_rpm
 from .validation import validate
 
-DEPENDENCIES = ("numpy", "scipy", "pandas", "pydantic", "pluggy", "PyYAML", "Jinja2", "matplotlib")
+DEPENDENCIES = ("numpy", "scipy", "pandas", "pydantic", "pluggy", "PyYAML", "Jinja2", "matplotlib", "weasyprint",
+                "pyHanko", "pymoo", "dask", "distributed", "pyarrow")
 
 
 @dataclass
