@@ -131,3 +131,22 @@ def test_nedc_optimised_schedule_is_applied_unchanged_on_every_cycle(tmp_path, r
     opt = [c.schedules["OPT"].parameters["upshift_kmh"] for c in r.cycles.values()]
     assert opt[0] == opt[1] == r.search[0].best.upshift_kmh
     assert set(r.cycles["cadc_urban"].schedules["OPT"].saving_by_kind_pct) == {"urban"}
+
+
+def test_cross_cycle_example_runs_and_reports_every_cycle(tmp_path, registry):
+    from conftest import REPO
+
+    from gsi_assess.cli import main
+
+    out = tmp_path / "OUT"
+    assert main([str(REPO / "examples" / "berlingo" / "cross-cycle.yaml"), "-o", str(out)]) == 0
+    import json
+
+    r = json.loads((out / "results.json").read_text())
+    assert list(r["cycles"]) == ["nedc_automatic", "cadc_urban", "cadc_rural_road", "cadc_motorway_130",
+                                 "wltc_class3b"]
+    assert [c["baseline"] for c in r["cycles"].values()] == ["STD", "TYP", "TYP", "TYP", "WLTP"]
+    for c in r["cycles"].values():
+        assert {"OPT", "GSI", "GSI-OPT"} <= set(c["schedules"]) and c["dp_bound_g"] is not None
+    html = (out / "report.html").read_text()
+    assert "Cross-cycle assessment" in html and "The NEDC-optimised schedule OPT, applied unchanged" in html
