@@ -343,9 +343,6 @@ class Dossier(Strict):
             seen.add(s.name)
         if self.baseline not in seen:
             raise ValueError(f"baseline {self.baseline!r} is not one of the schedules ({', '.join(sorted(seen))})")
-        for i, c in enumerate(self.cycles):
-            if c.baseline is not None and c.baseline not in seen:
-                raise ValueError(f"cycles[{i}].baseline {c.baseline!r} is not one of the schedules")
         if self.gsi_schedule is not None and self.gsi_schedule not in seen:
             raise ValueError(f"gsi_schedule {self.gsi_schedule!r} is not one of the schedules "
                              f"({', '.join(sorted(seen))})")

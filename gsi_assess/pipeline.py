@@ -119,8 +119,14 @@ def resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
     plan = Plan(loaded=loaded, registry=registry, context=ctx, vehicle_section=vehicle_section,
                 vehicle_origin=origin, vehicle=vehicle, model=model, model_backend=backend_name)
 
+    schedule_names = [sel.name for sel in d.schedules]
     for i, entry in enumerate(d.cycles):
         where = f"cycles[{i}]"
+        if entry.baseline is not None and entry.baseline not in schedule_names:
+            raise ctx.error(f"baseline {entry.baseline!r} is not one of the schedules "
+                            f"({', '.join(schedule_names)})", field=f"{where}.baseline")
+        if entry.file is not None:
+            loaded.resolve_path(entry.file, field=f"{where}.file")  # checked now, read when the cycle runs
         plan.cycles.append((entry, registry.entry("cycle", entry.name, field=f"{where}.name", file=file), where))
 
     for i, selector in enumerate(d.schedules):

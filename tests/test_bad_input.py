@@ -158,3 +158,17 @@ def test_missing_recordings_are_named(example_copy, capsys):
     _edit(example_copy, "    - dyno/*.csv", "    - nowhere/*.csv")
     message = _run_bad(example_copy, capsys)
     assert "model.recordings[0]" in message and "matches no file" in message
+
+
+def test_unknown_cycle_baseline_points_at_the_cycle(example_copy, capsys):
+    _edit(example_copy, "    start: hot", "    start: hot\n    baseline: ZZZ")
+    message = _run_bad(example_copy, capsys)
+    assert "cycles[0].baseline" in message and "'ZZZ' is not one of the schedules" in message
+
+
+def test_missing_trip_file_is_caught_by_validate(example_copy, capsys):
+    _edit(example_copy, "  - name: nedc_automatic   # the study drives the automatic-transmission trace",
+          "  - name: nedc_automatic\n  - name: csv\n    file: nope.csv")
+    assert main(["validate", str(example_copy)]) == 2
+    err = capsys.readouterr().err
+    assert "cycles[1].file" in err and "nope.csv" in err

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import UserError
+from ..models.base import road_to_engine
 from ..units import G_PER_KG
 
 TRUTH_ENGINE_METHODS = ("fuel_rate_kg_s", "full_load_net_torque_nm", "idle_fuel_rate_kg_s")
@@ -37,9 +38,7 @@ class EngineModel:
                    source=source)
 
     def fuel_rate_kg_s(self, gear: int, speed_m_s, force_n) -> np.ndarray:
-        ratio = self.overall_ratios[gear - 1]
-        omega = np.asarray(speed_m_s, dtype=float) * ratio / self.wheel_radius_m
-        torque = np.asarray(force_n, dtype=float) * self.wheel_radius_m / ratio
+        omega, torque = road_to_engine(self.overall_ratios[gear - 1], self.wheel_radius_m, speed_m_s, force_n)
         return np.asarray(self.engine.fuel_rate_kg_s(omega, torque), dtype=float)
 
     def describe(self) -> dict:

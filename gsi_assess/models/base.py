@@ -31,3 +31,10 @@ class VehicleModel(Protocol):
     def describe(self) -> dict:
         """JSON-ready description of the model for results and reports."""
         ...
+
+
+def road_to_engine(overall_ratio: float, wheel_radius_m: float, speed_m_s, force_n) -> tuple[np.ndarray, np.ndarray]:
+    """(engine speed [rad/s], net engine torque [N·m]) from road speed [m/s] and tractive force [N] in a
+    gear of ``overall_ratio`` (engine / wheel speed), at 100 % driveline efficiency (net torque)."""
+    return (np.asarray(speed_m_s, dtype=float) * overall_ratio / wheel_radius_m,
+            np.asarray(force_n, dtype=float) * wheel_radius_m / overall_ratio)

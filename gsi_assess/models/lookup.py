@@ -33,6 +33,7 @@ from scipy.interpolate import RegularGridInterpolator
 from ..errors import UserError
 from ..units import G_PER_KG, RPM_PER_RAD_S
 from ..vehicle import FullLoadCurve
+from .base import road_to_engine
 
 MAP_COLUMNS = ("speed_rpm", "torque_Nm", "fuel_g_s")
 FULL_LOAD_COLUMNS = ("speed_rpm", "torque_Nm")
@@ -226,8 +227,7 @@ class LookupModel:
 
     def engine_point(self, gear: int, speed_m_s, force_n) -> tuple[np.ndarray, np.ndarray]:
         """(engine speed [rad/s], net torque [N·m]) in ``gear`` at road speed and tractive force."""
-        ratio = self.overall_ratios[gear - 1]
-        return np.asarray(speed_m_s) * ratio / self.wheel_radius_m, np.asarray(force_n) * self.wheel_radius_m / ratio
+        return road_to_engine(self.overall_ratios[gear - 1], self.wheel_radius_m, speed_m_s, force_n)
 
     def fuel_rate_kg_s(self, gear: int, speed_m_s: np.ndarray, force_n: np.ndarray) -> np.ndarray:
         omega, torque = self.engine_point(gear, speed_m_s, force_n)
