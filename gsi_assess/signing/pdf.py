@@ -196,6 +196,28 @@ def _weasyprint_errors_fatal() -> Iterator[_CollectErrors]:
                              + "; ".join(handler.messages))
 
 
+@contextmanager
+def _font_timestamps(when: dt.datetime) -> Iterator[None]:
+    """Date every font subset WeasyPrint embeds at ``when``.
+
+    Where HarfBuzz's subsetter is missing WeasyPrint subsets fonts with
+    fontTools, which stamps each subset's ``head.modified`` with the current
+    time unless ``SOURCE_DATE_EPOCH`` is set: without this the same report
+    rendered a second later gives different bytes.
+    """
+    import os
+
+    previous = os.environ.get("SOURCE_DATE_EPOCH")
+    os.environ["SOURCE_DATE_EPOCH"] = str(int(when.timestamp()))
+    try:
+        yield
+    finally:
+        if previous is None:
+            os.environ.pop("SOURCE_DATE_EPOCH", None)
+        else:
+            os.environ["SOURCE_DATE_EPOCH"] = previous
+
+
 def _url_fetcher():
     """Offline fetcher: file: and data: URLs only, any failure stops rendering."""
     try:
@@ -242,7 +264,7 @@ def render_pdf(
 
     fetcher = _url_fetcher()
     extra = {} if fetcher is None else {"url_fetcher": fetcher}
-    with _weasyprint_errors_fatal():
+    with _weasyprint_errors_fatal(), _font_timestamps(when):
         pdf_attachments = [
             weasyprint.Attachment(string=data, base_url=base_url, name=name,
                                   description=description, created=when, modified=when,
@@ -278,7 +300,7 @@ div {{ white-space: pre-wrap; overflow-wrap: anywhere; }}
 </style></head><body>{body}</body></html>"""
 
 
-def _render_stamp(text: str, width: float, height: float, is_test: bool) -> bytes:
+def _render_stamp(text: str, width: float, height: float, is_test: bool, when: dt.datetime) -> bytes:
     """The signature block as a one-page PDF of exactly width x height points."""
     import weasyprint
 
@@ -290,7 +312,7 @@ def _render_stamp(text: str, width: float, height: float, is_test: bool) -> byte
     extra = {} if fetcher is None else {"url_fetcher": fetcher}
     size = 9.0
     while size >= 4.5:
-        with _weasyprint_errors_fatal():
+        with _weasyprint_errors_fatal(), _font_timestamps(when):
             doc = weasyprint.HTML(string=_stamp_html(lines, width, height, size), **extra).render()
             if len(doc.pages) == 1:
                 doc.metadata.created = doc.metadata.modified = None
@@ -477,7 +499,7 @@ def sign_pdf(
     except (TypeError, ValueError) as exc:
         raise UserError(f"bad signature stamp text: {exc}",
                         hint="write a literal % as %%") from None
-    stamp_pdf = _render_stamp(text, x2 - x1, y2 - y1, signer.is_test)
+    stamp_pdf = _render_stamp(text, x2 - x1, y2 - y1, signer.is_test, when)
 
     style = stamp.StaticStampStyle(
         background=_stamp_appearance(stamp_pdf),
