@@ -1,6 +1,7 @@
 """Benchmark: the GTR 15 Annex 2 gear calculation on all 125 reference cases.
 
-Usage: ``python benchmarks/bench_gtr15.py [--cases DIR] [--repeat N]``
+Usage: ``python benchmarks/bench_gtr15.py [--cases DIR] [--repeat N]``; without ``--cases`` the
+reference cases in ``tests/data/gtr15/reference-cases.tar.xz`` are extracted to a temporary folder.
 
 Prints one JSON line: ``cases``, ``seconds`` (wall time of reading and computing
 all cases, best of ``--repeat`` runs), ``cases_per_second``, and for information
@@ -12,6 +13,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import tarfile
+import tempfile
 import time
 from pathlib import Path
 
@@ -19,14 +22,25 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from gsi_assess.gtr15 import calculate_gears, load_cases  # noqa: E402
 
-DEFAULT_CASES = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "gtr15" / "matlab" / "src"
+ARCHIVE = Path(__file__).resolve().parents[1] / "tests" / "data" / "gtr15" / "reference-cases.tar.xz"
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--cases", type=Path, default=DEFAULT_CASES, help="case directory (matlab/src layout)")
+    ap.add_argument("--cases", type=Path, default=None,
+                    help="case directory (matlab/src layout); default: the reference cases in tests/data")
     ap.add_argument("--repeat", type=int, default=3, help="runs; the best is reported")
     args = ap.parse_args(argv)
+    if args.cases is None:
+        with tempfile.TemporaryDirectory() as tmp:
+            with tarfile.open(ARCHIVE, "r:xz") as archive:
+                archive.extractall(tmp, filter="data")
+            args.cases = Path(tmp) / "matlab" / "src"
+            return _bench(args)
+    return _bench(args)
+
+
+def _bench(args) -> int:
     best = None
     for _ in range(max(1, args.repeat)):
         t0 = time.perf_counter()

@@ -1,24 +1,36 @@
-"""Shared fixtures. Tests read the independent reference data in ../shared in place."""
+"""Shared fixtures. The independent reference data the tests compare against is in tests/data."""
 
 from __future__ import annotations
 
 import shutil
+import tarfile
 from pathlib import Path
 
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-SHARED = REPO.parent / "shared"
+DATA = REPO / "tests" / "data"
 EXAMPLE = REPO / "examples" / "berlingo" / "dossier.yaml"
+GTR15_ARCHIVE = DATA / "gtr15" / "reference-cases.tar.xz"
 
 
 @pytest.fixture(scope="session")
-def shared_data() -> Path:
-    """../shared/data, or skip when this checkout has no shared/ beside it."""
-    path = SHARED / "data"
-    if not path.is_dir():
-        pytest.skip(f"reference data not available: {path} is absent (tests compare against ../shared/data)")
-    return path
+def reference_cycles() -> Path:
+    """Independent 1 Hz copies of the NEDC, CADC and WLTC traces (provenance: tests/data/cycles/SOURCES.md)."""
+    return DATA / "cycles"
+
+
+@pytest.fixture(scope="session")
+def gtr15_reference(tmp_path_factory) -> Path:
+    """The 125 GTR 15 Annex 2 reference cases, extracted once per session (tests/data/gtr15/SOURCES.md).
+
+    The folder holds ``matlab/src`` (inputs), ``matlab/outs`` (expected outputs) and
+    ``derived/gears_per_second.csv``, in the layout of the collection the archive was taken from.
+    """
+    target = tmp_path_factory.mktemp("gtr15")
+    with tarfile.open(GTR15_ARCHIVE, "r:xz") as archive:
+        archive.extractall(target, filter="data")
+    return target
 
 
 @pytest.fixture(scope="session")

@@ -5,9 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-gsi_assess_berlingo = pytest.importorskip("gsi_assess_berlingo")
-
-from gsi_assess_berlingo import engine, generate  # noqa: E402
+from gsi_assess_berlingo import engine, generate  # installed by the README's test command
 
 
 def test_shipped_model_file_is_the_fit_of_the_engine():

@@ -230,9 +230,6 @@ def test_model_file_is_the_quadratic_backends_format(cal_2to4, berlingo, nedc, t
 def test_quadratic_backend_reads_the_model_file_with_its_calibration_block(cal_2to4, berlingo, tmp_path):
     from gsi_assess.builtins.models import QuadraticSurfaces
 
-    if "calibration" not in QuadraticSurfaces.model_fields:
-        pytest.skip("integration step pending: QuadraticSurfaces must allow the `calibration` block "
-                    "(see the report of issue 3)")
     doc = yaml.safe_load(save_model(tmp_path / "model.yaml", cal_2to4).read_text(encoding="utf-8"))
     assert len(QuadraticSurfaces.model_validate(doc).surfaces) == 5
 

@@ -1,7 +1,8 @@
-"""The ARTEMIS CADC and WLTC cycles kept as data in cycles/ (issue 7).
+"""The ARTEMIS CADC and WLTC cycles kept as data in cycles/.
 
-Expected figures are written out here from ../shared/reference/drive-cycles.md and
-../shared/data/cycles/SOURCES.md, independently of the YAML files they check.
+Expected figures are written out here from the reference document ``shared/reference/drive-cycles.md`` and
+tests/data/cycles/SOURCES.md, independently of the YAML files they check; the traces are
+compared with the independent copies in tests/data/cycles.
 """
 
 from __future__ import annotations
@@ -18,7 +19,6 @@ from gsi_assess.cli import main
 from gsi_assess.cycle_data import PHASE_KINDS, CycleDataError, load_csv_cycle, read_cycle_metadata
 from gsi_assess.resources import data_dir
 
-REFERENCE = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "cycles"
 MODULE = "gsi_assess.builtins.more_cycles"
 
 CADC = ("cadc_urban", "cadc_rural_road", "cadc_motorway_130", "cadc_motorway_150")
@@ -63,14 +63,6 @@ def registered(monkeypatch):
         monkeypatch.setenv(ENV_PLUGINS, ",".join(filter(None, (os.environ.get(ENV_PLUGINS), MODULE))))
 
 
-@pytest.fixture(scope="module")
-def reference_dir() -> Path:
-    if not REFERENCE.is_dir():
-        pytest.skip(f"reference cycle copies not available: {REFERENCE} is absent "
-                    "(the tests compare against ../shared/data/cycles)")
-    return REFERENCE
-
-
 def _read(path: Path) -> tuple[np.ndarray, np.ndarray]:
     with open(path, newline="") as handle:
         rows = list(csv.DictReader(line for line in handle if not line.startswith("#")))
@@ -91,9 +83,9 @@ def _check_sums(cycle) -> list[float]:
 
 
 @pytest.mark.parametrize("name", ALL)
-def test_cli_trace_matches_reference_within_0_01_kmh(name, reference_dir, registered, capsys):
+def test_cli_trace_matches_reference_within_0_01_kmh(name, reference_cycles, registered, capsys):
     time, speed = _cli_csv(capsys, name)
-    ref_time, ref_speed = _read(reference_dir / f"{name}.csv")
+    ref_time, ref_speed = _read(reference_cycles / f"{name}.csv")
     assert np.array_equal(time, ref_time)
     assert np.max(np.abs(speed - ref_speed)) < 0.01
 

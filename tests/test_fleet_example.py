@@ -68,7 +68,7 @@ def test_variations_stay_in_their_documented_ranges(make_fleet, generated):
 
 
 def test_rescaled_surfaces_equal_a_refit_of_the_engine(make_fleet):
-    generate = pytest.importorskip("gsi_assess_berlingo.generate")
+    from gsi_assess_berlingo import generate
     base = make_fleet.base_sections()
     variant = {"id": "t", "mass_delta_kg": 40.0, "tyre_factor": 1.0, "aero_factor": 1.0,
                "final_drive_teeth": (77, 17)}

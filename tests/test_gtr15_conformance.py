@@ -1,8 +1,8 @@
 """Conformance of gsi_assess.gtr15 with the 125 official GTR 15 reference cases.
 
-Reference data: ``shared/data/gtr15`` beside the repository (see its SOURCES.md):
-inputs in ``matlab/src``, expected outputs in ``matlab/outs`` and the per-second
-gears in ``derived/gears_per_second.csv``. All 125 cases are computed once per
+Reference data: ``tests/data/gtr15/reference-cases.tar.xz`` (see SOURCES.md there),
+extracted once per session by the ``gtr15_reference`` fixture: inputs in ``matlab/src``,
+expected outputs in ``matlab/outs`` and the per-second gears in ``derived/gears_per_second.csv``. All 125 cases are computed once per
 session (module fixture); the comparisons are parametrised per case so that a
 failure names the case.
 """
@@ -17,17 +17,8 @@ import pytest
 
 from gsi_assess.gtr15 import calculate_gears, load_cases
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "gtr15"
-SRC = DATA / "matlab" / "src"
-OUTS = DATA / "matlab" / "outs"
-PER_SECOND = DATA / "derived" / "gears_per_second.csv"
 N_CASES = 125
 CASES = list(range(1, N_CASES + 1))
-
-pytestmark = pytest.mark.skipif(
-    not (SRC.is_dir() and OUTS.is_dir() and PER_SECOND.is_file()),
-    reason=f"GTR 15 reference cases not found at {DATA} (expected the shared data beside the repository)",
-)
 
 
 def _table(path: Path) -> list[dict[str, str]]:
@@ -38,19 +29,20 @@ def _table(path: Path) -> list[dict[str, str]]:
 
 
 @pytest.fixture(scope="module")
-def reference():
-    case_result = {int(r["case"]): r for r in _table(OUTS / "case_result.txt")}
+def reference(gtr15_reference):
+    outs = gtr15_reference / "matlab" / "outs"
+    case_result = {int(r["case"]): r for r in _table(outs / "case_result.txt")}
     phase_result: dict[int, list[dict[str, str]]] = {}
-    for r in _table(OUTS / "phase_result.txt"):
+    for r in _table(outs / "phase_result.txt"):
         phase_result.setdefault(int(r["case"]), []).append(r)
     events: dict[int, list[tuple[int, int]]] = {}
-    for r in _table(OUTS / "shift_condensed.txt"):
+    for r in _table(outs / "shift_condensed.txt"):
         text = r["gear_or_clutch"]
         gear = 0 if text == "MANUAL-NEUTRAL" else int(text.split("-")[1])
         events.setdefault(int(r["case"]), []).append((int(r["t"]), gear))
     gears: dict[int, list[int]] = {}
     speeds: dict[int, list[float]] = {}
-    for r in _table(PER_SECOND):
+    for r in _table(gtr15_reference / "derived" / "gears_per_second.csv"):
         c = int(r["case"])
         gears.setdefault(c, []).append(int(r["gear"]))
         speeds.setdefault(c, []).append(float(r["v_kmh"]))
@@ -60,8 +52,8 @@ def reference():
 
 
 @pytest.fixture(scope="module")
-def results():
-    cases = load_cases(SRC)
+def results(gtr15_reference):
+    cases = load_cases(gtr15_reference / "matlab" / "src")
     assert sorted(cases) == CASES
     return {no: calculate_gears(c.vehicle, c.trace_kmh, c.phase_lengths_s, c.settings)
             for no, c in cases.items()}

@@ -32,9 +32,6 @@ from gsi_assess.gtr15 import (
 from gsi_assess.gtr15.algorithm import ACC, CONST, DEC, STOP, UNDEF, _Calc, _label_phases, available_power_curve
 from gsi_assess.gtr15.cli import register_cli, run
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "gtr15"
-SRC = DATA / "matlab" / "src"
-needs_data = pytest.mark.skipif(not SRC.is_dir(), reason=f"GTR 15 reference cases not found at {SRC}")
 
 # vehicle 1 of the reference set (RRT vehicle 1)
 CURVE_N = [800, 1000, 1250, 1500, 1750, 2000, 2250, 2500, 2750, 3000, 3250, 3500, 3750, 4000, 4200, 4400,
@@ -368,11 +365,16 @@ def test_bad_trace_is_rejected():
 # --- case files and CLI --------------------------------------------------------------------------------
 
 @pytest.fixture
-def case_dir(tmp_path):
-    if not SRC.is_dir():
-        pytest.skip(f"GTR 15 reference cases not found at {SRC}")
+def cases_src(gtr15_reference) -> Path:
+    """The reference cases' input folder (matlab/src layout), read-only for the tests."""
+    return gtr15_reference / "matlab" / "src"
+
+
+@pytest.fixture
+def case_dir(tmp_path, cases_src):
+    """A private, editable copy of the reference cases' inputs."""
     d = tmp_path / "src"
-    shutil.copytree(SRC, d)
+    shutil.copytree(cases_src, d)
     for f in d.iterdir():
         f.chmod(0o644)
     return d
@@ -432,9 +434,8 @@ def _cli_args(*argv: str) -> argparse.Namespace:
     return parser.parse_args(list(argv))
 
 
-@needs_data
-def test_cli_csv_prints_every_second():
-    args = _cli_args("gtr15", "--cases", str(SRC), "--case", "1", "--case", "117", "--csv")
+def test_cli_csv_prints_every_second(cases_src):
+    args = _cli_args("gtr15", "--cases", str(cases_src), "--case", "1", "--case", "117", "--csv")
     assert args.handler is run
     out = io.StringIO()
     assert run(args, out) == 0
@@ -445,10 +446,9 @@ def test_cli_csv_prints_every_second():
     assert sum(1 for x in lines if x.startswith("117,")) == 1620
 
 
-@needs_data
-def test_cli_unknown_case_is_a_user_error():
+def test_cli_unknown_case_is_a_user_error(cases_src):
     with pytest.raises(UserError, match="no case 999"):
-        run(_cli_args("gtr15", "--cases", str(SRC), "--case", "999", "--csv"), io.StringIO())
+        run(_cli_args("gtr15", "--cases", str(cases_src), "--case", "999", "--csv"), io.StringIO())
 
 
 def test_cli_missing_directory_is_a_user_error(tmp_path):

@@ -25,18 +25,18 @@ def _cli_csv(capsys, *args):
 
 
 @pytest.mark.parametrize("name", ["nedc_manual", "nedc_automatic"])
-def test_cli_trace_matches_reference_within_0_01_kmh(name, shared_data, capsys):
-    # Reference: ../shared/data/cycles/<name>.csv (JRC V_nedc.txt, SOURCES.md); tolerance 0.01 km/h (issue 2).
+def test_cli_trace_matches_reference_within_0_01_kmh(name, reference_cycles, capsys):
+    # Reference: tests/data/cycles/<name>.csv (JRC V_nedc.txt, SOURCES.md there); tolerance 0.01 km/h.
     ours = _cli_csv(capsys, name)
-    ref = _read_reference(shared_data / "cycles" / f"{name}.csv")
+    ref = _read_reference(reference_cycles / f"{name}.csv")
     assert [float(r["time_s"]) for r in ours] == [float(r["time_s"]) for r in ref]
     diff = max(abs(float(a["speed_kmh"]) - float(b["speed_kmh"])) for a, b in zip(ours, ref))
     assert diff < 0.01
 
 
-def test_cli_manual_gears_equal_reference(shared_data, capsys):
+def test_cli_manual_gears_equal_reference(reference_cycles, capsys):
     ours = _cli_csv(capsys, "nedc_manual")
-    ref = _read_reference(shared_data / "cycles" / "nedc_manual.csv")
+    ref = _read_reference(reference_cycles / "nedc_manual.csv")
     assert [int(r["gear"]) for r in ours] == [int(r["gear"]) for r in ref]
 
 

@@ -1,7 +1,7 @@
 """UN GTR 15 Annex 2: WLTP gear selection for manual gearboxes.
 
 The regulation's reference gear calculation, conformant with the 125 official
-reference cases (``shared/data/gtr15``). Rule ids R-… refer to
+reference cases (``tests/data/gtr15``). Rule ids R-… refer to
 ``shared/reference/gtr15-annex2-gearshift.md``.
 
 Typical use::
