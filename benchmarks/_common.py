@@ -1,0 +1,66 @@
+"""Helpers the benchmark scripts share: one JSON line per measurement, with the machine's state.
+
+The benchmarks import ``gsi_assess`` from wherever Python finds it (the installed or editable
+package, or a ``PYTHONPATH`` in front of it), never from a path of their own: that is what lets
+``interleave.py`` run the same script against two versions of the code.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+EXAMPLE_DOSSIER = REPO / "examples" / "berlingo" / "dossier.yaml"
+STUDY_CENTER_KMH = [15.1, 32.7, 50.1, 68.5]
+"""The study's Table 3 STD column: the grid centre it searched around."""
+
+
+def machine() -> dict:
+    """What the figures were measured on (the machine is shared: the load average says how busy it was)."""
+    return {"cores": os.cpu_count(), "loadavg_1min": round(os.getloadavg()[0], 2),
+            "python": platform.python_version(), "machine": platform.machine()}
+
+
+def emit(line: dict) -> None:
+    """Print one JSON line with the machine's state appended."""
+    print(json.dumps({**line, **machine()}), flush=True)
+
+
+def code_version() -> str:
+    """Where the measured ``gsi_assess`` comes from (a path), for telling runs apart."""
+    import gsi_assess
+
+    return str(Path(gsi_assess.__file__).resolve().parent.parent)
+
+
+def run_child(argv: list[str], *, env: dict | None = None, cwd: Path | None = None) -> dict:
+    """Run ``argv`` to completion; wall time [s], CPU time [s] and peak RSS [MiB] of that process alone."""
+    start = time.perf_counter()
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, cwd=cwd)
+    _, status, usage = os.wait4(proc.pid, 0)
+    wall = time.perf_counter() - start
+    stdout = proc.stdout.read().decode("utf-8", "replace")
+    stderr = proc.stderr.read().decode("utf-8", "replace")
+    proc.stdout.close()
+    proc.stderr.close()
+    code = os.waitstatus_to_exitcode(status)
+    if code != 0:
+        raise SystemExit(f"benchmark child failed (exit {code}): {' '.join(map(str, argv))}\n{stderr[-3000:]}")
+    return {"wall_s": wall, "cpu_s": usage.ru_utime + usage.ru_stime,
+            "peak_rss_mib": usage.ru_maxrss / 1024.0, "stdout": stdout, "stderr": stderr}
+
+
+def peak_rss_mib() -> float:
+    """Peak resident set size of this process so far [MiB] (Linux reports KiB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def python() -> str:
+    return sys.executable

@@ -1,0 +1,191 @@
+"""The example dossier end to end (results.json, report.html, signed report.pdf), with a per-step split.
+
+Prints one JSON line per run::
+
+  {"bench": "example", "wall_s": …, "cpu_s": …, "peak_rss_mib": …, "steps_s": {"resolve": …, …}, …}
+
+``wall_s``, ``cpu_s`` and ``peak_rss_mib`` are those of one ``gsi-assess DOSSIER -o OUT`` process
+(interpreter start-up included). ``steps_s`` comes from a second, instrumented process
+(``--split``): the time of each step *exclusive* of the steps nested in it, so the steps add up
+to the run (``other`` is what no step covers). ``import:X`` is the first import of package X
+wherever it happens; ``pdf_layout`` and ``pdf_write`` are WeasyPrint's ``render()`` and
+``write_pdf()``; ``pdf_sign`` is pyHanko's signature with its stamp.
+
+Usage: python benchmarks/bench_example.py [--dossier PATH] [--repeat N] [--no-split]
+Needs the example plugin (gsi-assess-berlingo) installed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import importlib.abc
+import importlib.util
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from _common import EXAMPLE_DOSSIER, code_version, emit, peak_rss_mib, python, run_child
+
+HEAVY = ("numpy", "scipy", "scipy.stats", "scipy.interpolate", "scipy.optimize", "matplotlib", "matplotlib.pyplot",
+         "weasyprint", "pyhanko.sign", "pyhanko.pdf_utils", "cryptography.x509", "pandas", "pyarrow", "pyarrow.csv",
+         "pymoo", "dask", "distributed", "fontTools", "PIL", "pydantic", "jinja2", "yaml")
+"""Modules whose first import is timed as a step of its own (exclusive of those nested in it)."""
+
+
+class Timers:
+    """Exclusive time per label: a nested step pauses the one it runs in."""
+
+    def __init__(self) -> None:
+        self.totals: dict[str, float] = {}
+        self.stack: list[list] = []  # [label, start of the running slice]
+
+    def __enter_label(self, label: str) -> None:
+        now = time.perf_counter()
+        if self.stack:
+            outer = self.stack[-1]
+            self.totals[outer[0]] = self.totals.get(outer[0], 0.0) + now - outer[1]
+        self.stack.append([label, now])
+
+    def __exit_label(self) -> None:
+        now = time.perf_counter()
+        label, start = self.stack.pop()
+        self.totals[label] = self.totals.get(label, 0.0) + now - start
+        if self.stack:
+            self.stack[-1][1] = now
+
+    def wrap(self, label: str, func):
+        @functools.wraps(func)
+        def timed(*args, **kwargs):
+            self.__enter_label(label)
+            try:
+                return func(*args, **kwargs)
+            finally:
+                self.__exit_label()
+
+        return timed
+
+    def patch(self, owner, name: str, label: str) -> None:
+        setattr(owner, name, self.wrap(label, getattr(owner, name)))
+
+
+class _TimedLoader(importlib.abc.Loader):
+    def __init__(self, loader, timers: Timers, label: str, after) -> None:
+        self.loader, self.timers, self.label, self.after = loader, timers, label, after
+
+    def create_module(self, spec):
+        return self.loader.create_module(spec)
+
+    def exec_module(self, module):
+        self.timers.wrap(self.label, self.loader.exec_module)(module)
+        if self.after:
+            self.after(module)
+
+
+class _ImportTimer(importlib.abc.MetaPathFinder):
+    """Times the first import of each top-level package in :data:`HEAVY` (and runs a hook after it)."""
+
+    def __init__(self, timers: Timers, hooks: dict) -> None:
+        self.timers, self.hooks, self.busy = timers, hooks, False
+
+    def find_spec(self, name, path=None, target=None):
+        if self.busy or name not in HEAVY and name not in self.hooks:
+            return None
+        self.busy = True
+        try:
+            spec = importlib.util.find_spec(name)
+        finally:
+            self.busy = False
+        if spec is None or spec.loader is None:
+            return None
+        spec.loader = _TimedLoader(spec.loader, self.timers, f"import:{name}", self.hooks.get(name))
+        return spec
+
+
+def _after_weasyprint(timers: Timers):
+    def hook(module):
+        import weasyprint.document as document
+
+        timers.patch(module.HTML, "render", "pdf_layout")
+        timers.patch(document.Document, "write_pdf", "pdf_write")
+
+    return hook
+
+
+def _after_matplotlib(timers: Timers):
+    def hook(module):
+        import matplotlib.figure as figure
+
+        timers.patch(figure.Figure, "savefig", "figures_savefig")
+
+    return hook
+
+
+def split(dossier: Path, outdir: Path) -> dict:
+    """One instrumented run in this process; exclusive seconds per step."""
+    timers = Timers()
+    sys.meta_path.insert(0, _ImportTimer(timers, {"weasyprint": _after_weasyprint(timers),
+                                                  "matplotlib": _after_matplotlib(timers)}))
+    start = time.perf_counter()
+    run = timers.wrap("gsi_assess_import", lambda: __import__("gsi_assess.pipeline"))
+    run()
+    from gsi_assess import pipeline
+    from gsi_assess.builtins import search, writers
+    from gsi_assess.report import html_report
+
+    timers.patch(pipeline, "load_dossier", "load_dossier")
+    timers.patch(pipeline, "build_registry", "plugins")
+    timers.patch(pipeline, "resolve", "resolve")
+    timers.patch(pipeline, "prepare_cycle", "prepare_cycles")
+    timers.patch(pipeline, "run_cycle", "simulate_cycles")
+    timers.patch(pipeline, "_environment", "environment")
+    for name in ("_grid", "_genetic", "_dp", "_gsi"):
+        if hasattr(search, name):
+            timers.patch(search, name, f"search_{name[1:]}")
+    for name in ("_write_json", "_write_html", "_write_pdf"):
+        timers.patch(writers, name, f"writer_{name[len('_write_'):]}")
+    timers.patch(html_report, "figure_set", "figures")
+    timers.patch(html_report, "_calibration_figures", "figures_calibration")
+    timers.patch(html_report, "render_html", "html_template")
+    try:
+        from gsi_assess.signing import pdf as signing_pdf
+
+        timers.patch(signing_pdf, "sign_pdf", "pdf_sign")
+    except ImportError:  # pragma: no cover - a version without signing
+        pass
+    outcome = timers.wrap("run", pipeline.run_assessment)(dossier, outdir=outdir)
+    total = time.perf_counter() - start
+    steps = {k: round(v, 3) for k, v in sorted(timers.totals.items(), key=lambda kv: -kv[1])}
+    steps["other"] = round(total - sum(timers.totals.values()), 3)
+    return {"total_s": round(total, 3), "steps_s": steps, "files": [p.name for p in outcome.files],
+            "peak_rss_mib": round(peak_rss_mib(), 1)}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--dossier", type=Path, default=EXAMPLE_DOSSIER)
+    parser.add_argument("--repeat", type=int, default=1, help="runs (each printed; default 1)")
+    parser.add_argument("--no-split", action="store_true", help="skip the instrumented run")
+    parser.add_argument("--split-child", type=Path, default=None, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.split_child is not None:
+        print(json.dumps(split(args.dossier.resolve(), args.split_child)))
+        return 0
+    for _ in range(args.repeat):
+        with tempfile.TemporaryDirectory(prefix="bench-example-") as tmp:
+            run = run_child([python(), "-m", "gsi_assess.cli", str(args.dossier.resolve()), "-o", f"{tmp}/out"])
+            line = {"bench": "example", "dossier": args.dossier.name, "wall_s": round(run["wall_s"], 3),
+                    "cpu_s": round(run["cpu_s"], 3), "peak_rss_mib": round(run["peak_rss_mib"], 1)}
+            if not args.no_split:
+                child = run_child([python(), __file__, "--dossier", str(args.dossier.resolve()),
+                                   "--split-child", f"{tmp}/split"])
+                line.update(json.loads(child["stdout"].strip().splitlines()[-1]))
+            line["code"] = code_version()
+            emit(line)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
