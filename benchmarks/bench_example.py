@@ -123,24 +123,16 @@ def _after_matplotlib(timers: Timers):
     return hook
 
 
-def split(dossier: Path, outdir: Path) -> dict:
-    """One instrumented run in this process; exclusive seconds per step."""
-    timers = Timers()
-    sys.meta_path.insert(0, _ImportTimer(timers, {"weasyprint": _after_weasyprint(timers),
-                                                  "matplotlib": _after_matplotlib(timers)}))
-    start = time.perf_counter()
-    run = timers.wrap("gsi_assess_import", lambda: __import__("gsi_assess.pipeline"))
-    run()
+def instrument(timers: Timers) -> None:
+    """Time the pipeline's steps, the searches, the writers and the figures (by module attribute)."""
     from gsi_assess import pipeline
     from gsi_assess.builtins import search, writers
     from gsi_assess.report import html_report
 
-    timers.patch(pipeline, "load_dossier", "load_dossier")
-    timers.patch(pipeline, "build_registry", "plugins")
-    timers.patch(pipeline, "resolve", "resolve")
-    timers.patch(pipeline, "prepare_cycle", "prepare_cycles")
-    timers.patch(pipeline, "run_cycle", "simulate_cycles")
-    timers.patch(pipeline, "_environment", "environment")
+    for name, label in (("load_dossier", "load_dossier"), ("build_registry", "plugins"), ("resolve", "resolve"),
+                        ("prepare_cycle", "prepare_cycles"), ("run_cycle", "simulate_cycles"),
+                        ("_environment", "environment")):
+        timers.patch(pipeline, name, label)
     for name in ("_grid", "_genetic", "_dp", "_gsi"):
         if hasattr(search, name):
             timers.patch(search, name, f"search_{name[1:]}")
@@ -155,6 +147,19 @@ def split(dossier: Path, outdir: Path) -> dict:
         timers.patch(signing_pdf, "sign_pdf", "pdf_sign")
     except ImportError:  # pragma: no cover - a version without signing
         pass
+
+
+def split(dossier: Path, outdir: Path) -> dict:
+    """One instrumented run in this process; exclusive seconds per step."""
+    timers = Timers()
+    sys.meta_path.insert(0, _ImportTimer(timers, {"weasyprint": _after_weasyprint(timers),
+                                                  "matplotlib": _after_matplotlib(timers)}))
+    start = time.perf_counter()
+    run = timers.wrap("gsi_assess_import", lambda: __import__("gsi_assess.pipeline"))
+    run()
+    from gsi_assess import pipeline
+
+    instrument(timers)
     outcome = timers.wrap("run", pipeline.run_assessment)(dossier, outdir=outdir)
     total = time.perf_counter() - start
     steps = {k: round(v, 3) for k, v in sorted(timers.totals.items(), key=lambda kv: -kv[1])}

@@ -18,7 +18,6 @@ Needs the example plugin (gsi-assess-berlingo) installed.
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import os
 import statistics
 import sys
@@ -26,39 +25,23 @@ import tempfile
 import time
 from pathlib import Path
 
-from _common import REPO, code_version, emit
-from bench_example import Timers
+from _common import code_version, emit
+from bench_example import Timers, instrument
+from bench_fleet import _make_fleet_module
 
 EU_VARIANTS = 10_000
-
-
-def _make_fleet():
-    spec = importlib.util.spec_from_file_location("make_fleet", REPO / "examples" / "fleet" / "make_fleet.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vehicles", type=int, default=8)
     args = parser.parse_args()
-    from gsi_assess import pipeline
-    from gsi_assess.builtins import search, writers
     from gsi_assess.fleet.tasks import DossierTask, assess_dossier
-    from gsi_assess.report import html_report
 
     timers = Timers()
-    timers.patch(pipeline, "resolve", "resolve")
-    timers.patch(pipeline, "prepare_cycle", "prepare_cycles")
-    timers.patch(pipeline, "run_cycle", "simulate_cycles")
-    timers.patch(search, "_grid", "search_grid")
-    timers.patch(writers, "_write_json", "writer_json")
-    timers.patch(writers, "_write_html", "writer_html")
-    timers.patch(html_report, "figure_set", "figures")
-    timers.patch(html_report, "render_html", "html_template")
+    instrument(timers)
     with tempfile.TemporaryDirectory(prefix="bench-vehicle-") as tmp:
-        fleet = _make_fleet().write_fleet(Path(tmp) / "fleet", count=args.vehicles + 1)
+        fleet = _make_fleet_module().write_fleet(Path(tmp) / "fleet", count=args.vehicles + 1)
         dossiers = sorted((fleet.parent / "dossiers").glob("*.yaml"))
         warm = assess_dossier(DossierTask("warm", str(dossiers[0]), f"{tmp}/out/warm"))
         if warm["status"] != "ok":
