@@ -242,8 +242,10 @@ class CycleEntry(Strict):
     repairs: Literal["report", "strict"] = Field("report", description="Trip: 'report' applies and lists small "
                                                                        "repairs; 'strict' refuses them.")
     hz: float = Field(10.0, gt=0, le=100, description="Simulation sampling rate [Hz] (the study: 10 Hz).")
-    start: Literal["hot", "cold"] = Field("hot", description="Engine start condition simulated; the model "
-                                                             "represents a warm engine (study section 2.2).")
+    start: Literal["hot", "cold"] = Field("hot", description="Engine start condition simulated: 'hot' (a warm "
+                                                             "engine, the study's procedure) or 'cold', which needs "
+                                                             "a model backend with a cold-start model (a warm-engine "
+                                                             "model is refused; study section 3.2).")
 
 
 class Constraints(Strict):

@@ -7,6 +7,7 @@ computation, so ``gsi-assess validate`` and a real run fail the same way.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import os
 import platform
@@ -24,6 +25,7 @@ from . import __version__
 from .context import RunContext
 from .dossier import LoadedDossier, VehicleSection, load_dossier
 from .errors import UserError
+from .models.base import COLD_START_LIMITATION, cold_start_model
 from .plugins import Registry, build_registry
 from .results import (
     AssessmentResult,
@@ -118,6 +120,7 @@ def resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
 
     plan = Plan(loaded=loaded, registry=registry, context=ctx, vehicle_section=vehicle_section,
                 vehicle_origin=origin, vehicle=vehicle, model=model, model_backend=backend_name)
+    _refuse_cold_start_without_a_model(plan)
 
     schedule_names = [sel.name for sel in d.schedules]
     for i, entry in enumerate(d.cycles):
@@ -175,6 +178,31 @@ def resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
     for i, name in enumerate(d.outputs.writers):
         plan.writers.append((name, registry.entry("report_writer", name, field=f"outputs.writers[{i}]", file=file)))
     return plan
+
+
+def _refuse_cold_start_without_a_model(plan: Plan) -> None:
+    """``start: cold`` needs the model's ``cold_start`` capability: a warm-engine model cannot give it."""
+    if cold_start_model(plan.model) is not None:
+        return
+    for i, entry in enumerate(plan.loaded.dossier.cycles):
+        if entry.start == "cold":
+            raise plan.context.error(
+                f"start: cold needs a model of the engine's warm-up, and the {plan.model_backend!r} model provides "
+                f"none: it represents a warm engine, which, as the GSI-methodology study says of its own (section "
+                f"3.2), \"{COLD_START_LIMITATION}\"", field=f"cycles[{i}].start",
+                hint="simulate start: hot (the study's procedure), or use a model backend with a cold-start model")
+
+
+def _cold_start_fuel(cold, fields, gears: np.ndarray) -> np.ndarray:
+    """Fuel rates [kg/s] (schedules, intervals) of gear sequences run from a cold start."""
+    out = np.empty(gears.shape)
+    for k, sequence in enumerate(gears):
+        rates = np.asarray(cold.fuel_rate_kg_s(trace(fields, sequence), fields.dt_s), dtype=float)
+        if rates.shape != (fields.intervals,) or not np.all(np.isfinite(rates)) or (rates < 0).any():
+            raise TypeError("the model's cold_start.fuel_rate_kg_s must return one finite, non-negative fuel "
+                            f"rate per interval ({fields.intervals}), got shape {rates.shape}")
+        out[k] = rates
+    return out
 
 
 def _phases_of(cycle_entry):
@@ -276,6 +304,13 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
     names = [n for n, *_ in all_schedules]
     gears = np.stack([sequences[n].gear for n in names])
     batch = evaluate(fields, gears)
+    cold = cold_start_model(plan.model) if entry.start == "cold" else None
+    cold_rates = None
+    if cold is not None:
+        cold_rates = _cold_start_fuel(cold, fields, gears)
+        by_phase = np.stack([cold_rates[:, fields.phase_index == j].sum(axis=1) * fields.dt_s
+                             for j in range(len(cycle.phases))], axis=1)
+        batch = dataclasses.replace(batch, fuel_kg_by_phase=by_phase)
     phases = cycle.phases
     distance_km = [cycle.phase_distance_m(p) / M_PER_KM for p in phases]
     total_km = cycle.distance_m / M_PER_KM
@@ -353,6 +388,9 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
         not_applicable=not_applicable, repairs=list(prepared.repairs),
     )
     traces = {n: trace(fields, sequences[n].gear) for n in names}
+    if cold_rates is not None:
+        for k, n in enumerate(names):
+            traces[n]["fuel_rate_kg_s"] = cold_rates[k]
     if bound is not None:
         traces_bound = trace(fields, bound[1])
     else:
@@ -507,7 +545,7 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         inputs=inputs,
         assessment=d.assessment.model_dump(mode="json"),
         vehicle={"origin": plan.vehicle_origin, "specification": plan.vehicle_section.model_dump(mode="json")},
-        model=plan.model.describe(),
+        model=_model_description(plan.model),
         baseline=d.baseline,
         gsi_schedule=gsi,
         gsi_schedule_rule=rule,
@@ -521,6 +559,14 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         environment=_environment(),
     )
     return result, artefacts
+
+
+def _model_description(model) -> dict:
+    out = model.describe()
+    cold = cold_start_model(model)
+    if cold is not None and "cold_start" not in out:
+        out["cold_start"] = cold.describe()
+    return out
 
 
 def default_outdir(dossier_path: Path) -> Path:

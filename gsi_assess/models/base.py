@@ -1,8 +1,23 @@
-"""The protocol every vehicle-model backend implements."""
+"""The protocol every vehicle-model backend implements, and the optional capabilities a model may offer.
+
+A backend's ``build`` returns a :class:`VehicleModel`. Beyond that protocol a model may
+offer *capabilities*, attributes the pipeline looks for by name and uses where present:
+
+``cold_start`` (:class:`ColdStartModel`)
+    The model can simulate a run from a cold start. Without it a dossier asking for
+    ``start: cold`` is refused when it is validated: a warm-engine model "may not be used
+    to predict the absolute fuel consumption for a cold test" (the GSI-methodology study,
+    section 3.2).
+
+``validity_domain`` (:class:`~gsi_assess.models.validity.ValidityDomain`)
+    Where the model's fuel rate is backed by the data it was built from (a map's grid,
+    the recordings a surface was fitted to, or a range the dossier declares). Without it
+    the domain is unknown and the results say so.
+"""
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from typing import Any, Mapping, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -31,6 +46,45 @@ class VehicleModel(Protocol):
     def describe(self) -> dict:
         """JSON-ready description of the model for results and reports."""
         ...
+
+
+@runtime_checkable
+class ColdStartModel(Protocol):
+    """The ``cold_start`` capability: a model of the engine's warm-up after a cold start.
+
+    The kernel computes every gear's warm-engine physics once per cycle
+    (:func:`gsi_assess.simulate.gear_fields`); on a cycle with ``start: cold`` the
+    pipeline then asks this model for the fuel of each schedule it reports, from
+    that schedule's warm-engine trace. A warm-up depends on the history of the run
+    (the heat the engine has released so far), so it is evaluated per schedule,
+    not per gear.
+    """
+
+    def fuel_rate_kg_s(self, trace: Mapping[str, np.ndarray], dt_s: float) -> np.ndarray:
+        """Fuel rate [kg/s] of every interval of one schedule's run from a cold start.
+
+        :param trace: the schedule's warm-engine trace, one value per interval
+            (:func:`gsi_assess.simulate.trace`): ``time_s`` [s] (interval start),
+            ``speed_m_s`` [m/s], ``force_n`` [N], ``gear`` (0 = none engaged),
+            ``engine_speed_rad_s`` [rad/s], ``torque_nm`` (net engine torque [N·m]),
+            ``fuel_rate_kg_s`` (warm engine [kg/s]) and ``reserve_nm`` [N·m].
+        :param dt_s: interval length [s].
+        :returns: an array like ``trace["fuel_rate_kg_s"]`` [kg/s], never negative.
+        """
+        ...
+
+    def describe(self) -> dict:
+        """JSON-ready description of the cold-start model (results.json ``model.cold_start``)."""
+        ...
+
+
+COLD_START_LIMITATION = ("may not be used to predict the absolute fuel consumption for a cold test")
+"""The study's words on a warm-engine model (section 3.2), quoted where a cold start is refused."""
+
+
+def cold_start_model(model: Any) -> ColdStartModel | None:
+    """The model's ``cold_start`` capability, or None when it simulates a warm engine only."""
+    return getattr(model, "cold_start", None)
 
 
 def road_to_engine(overall_ratio: float, wheel_radius_m: float, speed_m_s, force_n) -> tuple[np.ndarray, np.ndarray]:
