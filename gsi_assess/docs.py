@@ -88,9 +88,18 @@ def dossier_reference() -> str:
 
 
 def results_reference() -> str:
+    from .precision import precision_reference
     from .results import AssessmentResult
 
-    return model_table(AssessmentResult).rstrip() + "\n"
+    text = model_table(AssessmentResult)
+    text += ("#### Precision of the numbers\n\n"
+             "results.json writes each number to a fixed resolution chosen by the unit its field name ends "
+             "with (numbers in a mapping or list take the unit of the field holding them: `fuel_g.part1`, "
+             "`upshift_kmh[0]`). The computation itself keeps full double precision; the rounding is applied "
+             "only when the file is written, so reruns stay byte-identical and diffs show changes of "
+             "substance. Compare results from different versions with a relative tolerance.\n\n")
+    text += precision_reference()
+    return text.rstrip() + "\n"
 
 
 def update_readme(path) -> bool:

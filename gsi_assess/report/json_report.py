@@ -5,14 +5,20 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from ..precision import round_floats
 from ..results import AssessmentResult
 
 RESULTS_FILE = "results.json"
 
 
 def results_json(result: AssessmentResult) -> str:
-    """The canonical JSON text of ``result`` (stable key order as declared, 2-space indent)."""
-    return json.dumps(result.model_dump(mode="json"), indent=2, ensure_ascii=False, allow_nan=False) + "\n"
+    """The canonical JSON text of ``result`` (stable key order as declared, 2-space indent).
+
+    Numbers are written to the precision of their unit (:mod:`gsi_assess.precision`); ``result``
+    itself keeps full precision.
+    """
+    data = round_floats(result.model_dump(mode="json"))
+    return json.dumps(data, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
 
 
 def write_json(result: AssessmentResult, staging: Path, context: dict) -> list[str]:
