@@ -130,3 +130,45 @@ def test_lookup_backend_in_a_dossier(registry, truth_map, berlingo, nedc, tmp_pa
     assert plan.model.describe()["grid"]["speed_points"] == len(RPM)
     # The file holds the map to 6 significant digits: the same NEDC fuel to 1e-6.
     assert nedc(plan.model) == pytest.approx(nedc(LookupModel.for_vehicle(truth_map, berlingo[0])), rel=1e-6)
+
+
+def test_brake_torque_map_is_looked_up_at_net_torque_over_the_driveline_efficiency(berlingo, truth_map):
+    vehicle = berlingo[0]
+    eta = 0.9
+    # The same engine on a brake-torque axis: torque values scaled by 1/η, fuel unchanged. Looked up at
+    # T_net/η it must give exactly the net-torque map's fuel (linear interpolation commutes with the scaling).
+    brake_map = type(truth_map)(speed_rad_s=truth_map.speed_rad_s, torque_nm=truth_map.torque_nm / eta,
+                                fuel_kg_s=truth_map.fuel_kg_s)
+    net = LookupModel.for_vehicle(truth_map, vehicle)
+    brake = LookupModel.for_vehicle(brake_map, vehicle, driveline_efficiency=eta)
+    speed = np.linspace(5.0, 30.0, 40)
+    force = np.linspace(50.0, 2500.0, 40)
+    for gear in (1, 3, 5):
+        assert np.allclose(brake.fuel_rate_kg_s(gear, speed, force), net.fuel_rate_kg_s(gear, speed, force),
+                           rtol=1e-12, atol=0.0)
+    assert brake.describe()["map_torque"] == "brake" and brake.describe()["driveline_efficiency"] == eta
+    assert "map_torque" not in net.describe()
+
+
+def test_brake_full_load_file_is_converted_to_net_torque(berlingo, truth_map):
+    vehicle = berlingo[0]
+    from gsi_assess.vehicle import FullLoadCurve
+
+    brake_curve = FullLoadCurve(np.array([100.0, 400.0]), np.array([150.0, 200.0]))
+    model = LookupModel.for_vehicle(truth_map, vehicle, full_load=brake_curve, driveline_efficiency=0.92)
+    assert model.describe()["full_load"]["torque_Nm"] == pytest.approx([138.0, 184.0], rel=1e-12)
+
+
+@pytest.mark.parametrize("section,fragment", [
+    ({"map_torque": "brake"}, "needs driveline_efficiency"),
+    ({"driveline_efficiency": 0.9}, "applies only to a map in brake torque"),
+    ({"map_torque": "brake", "driveline_efficiency": 1.2}, "less than or equal to 1"),
+])
+def test_brake_map_settings_are_checked(section, fragment):
+    from pydantic import ValidationError
+
+    from gsi_assess.builtins.calibration import LookupParams
+
+    with pytest.raises(ValidationError) as info:
+        LookupParams.model_validate({"backend": "lookup", "file": "map.csv", **section})
+    assert fragment in str(info.value)

@@ -14,7 +14,7 @@ import os
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from gsi_assess import hookimpl
 from gsi_assess.calibration.fit import CalibrationRefused, FitSettings, calibrate
@@ -30,13 +30,28 @@ class LookupParams(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     backend: Literal["lookup"] = "lookup"
-    file: str = Field(description="Fuel-map CSV, relative to the dossier: columns speed_rpm, torque_Nm (net engine "
-                                  "torque), fuel_g_s; a complete grid; '#' lines for provenance.")
-    full_load_file: str | None = Field(None, description="Full-load CSV (speed_rpm, torque_Nm), relative to the "
-                                                         "dossier; default: the vehicle's full-load curve.")
+    file: str = Field(description="Fuel-map CSV, relative to the dossier: columns speed_rpm, torque_Nm, fuel_g_s; "
+                                  "a complete grid; '#' lines for provenance.")
+    map_torque: Literal["net", "brake"] = Field("net", description="What the map's torque_Nm is: 'net' engine "
+                                                "torque (at the wheels, referred to the engine; the study's) or "
+                                                "'brake' torque at the crankshaft (an engine-dynamometer map), "
+                                                "looked up at net torque / driveline_efficiency.")
+    driveline_efficiency: float | None = Field(None, gt=0, le=1, description="Net / brake torque [-] of the "
+                                               "gearbox and final drive; required when map_torque is 'brake'.")
+    full_load_file: str | None = Field(None, description="Full-load CSV (speed_rpm, torque_Nm, on the map's torque "
+                                                         "basis), relative to the dossier; default: the vehicle's "
+                                                         "full-load curve.")
     idle_fuel_g_s: float | None = Field(None, gt=0, description="Fuel rate at idle [g/s]; default: the map at idle "
                                                                 "speed and zero torque.")
     source: str = Field("", description="Where the map comes from (default: its first '#' line).")
+
+    @model_validator(mode="after")
+    def _efficiency_with_brake_maps(self):
+        if self.map_torque == "brake" and self.driveline_efficiency is None:
+            raise ValueError("a map in brake torque needs driveline_efficiency (net / brake torque), e.g. 0.92")
+        if self.map_torque == "net" and self.driveline_efficiency is not None:
+            raise ValueError("driveline_efficiency applies only to a map in brake torque (map_torque: brake)")
+        return self
 
 
 def build_lookup(params: LookupParams, vehicle, context):
@@ -48,7 +63,8 @@ def build_lookup(params: LookupParams, vehicle, context):
         full_load = read_full_load(context.resolve_path(params.full_load_file, field="model.full_load_file"))
     idle = None if params.idle_fuel_g_s is None else params.idle_fuel_g_s / G_PER_KG
     source = params.source or (fuel_map.provenance[0] if fuel_map.provenance else f"fuel map {params.file}")
-    return LookupModel.for_vehicle(fuel_map, vehicle, idle_fuel_rate_kg_s=idle, full_load=full_load, source=source)
+    return LookupModel.for_vehicle(fuel_map, vehicle, idle_fuel_rate_kg_s=idle, full_load=full_load, source=source,
+                                   driveline_efficiency=params.driveline_efficiency)
 
 
 class RampCalibrationParams(BaseModel):

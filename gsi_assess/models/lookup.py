@@ -9,13 +9,17 @@ The map is a CSV file in long form, one grid point per row (``#`` lines are prov
     ...
 
 Every combination of the speeds and torques that occur must be present once (a complete
-rectangular grid). Net engine torque is the torque delivered to the wheels referred to the
-engine (the study's definition), so driveline losses are inside the map. The full-load
-curve comes from an optional second CSV (``speed_rpm,torque_Nm``), else from the vehicle.
+rectangular grid). By default the torque axis is *net* engine torque, the torque delivered to
+the wheels referred to the engine (the study's definition), so driveline losses are inside the
+map. An engine-dynamometer map is in *brake* torque at the crankshaft instead; the model then
+divides the net torque by a declared driveline efficiency η before looking it up
+(T_brake = T_net/η: gearbox, final drive and wheel bearings take the rest). The full-load
+curve comes from an optional second CSV (``speed_rpm,torque_Nm``, on the map's torque basis),
+else from the vehicle.
 
 In gear g at road speed v [m/s] with tractive force F [N], the engine runs at ω = v·i_g/r
 and delivers T = F·r/i_g (i_g the overall ratio, r the wheel radius); the fuel rate is the
-map at (ω, T), interpolated linearly (``scipy.interpolate.RegularGridInterpolator``) and
+map at (ω, T) (or (ω, T/η) for a brake-torque map), interpolated linearly (``scipy.interpolate.RegularGridInterpolator``) and
 extrapolated linearly from the edge cells outside the grid, never below zero. The kernel
 asks a model only about traction samples, and flags samples above full load as infeasible
 itself, so the map's values beyond full load matter only for those flagged samples.
@@ -207,7 +211,10 @@ class LookupModel:
     wheel_radius_m: float
     idle_fuel_rate_kg_s: float
     full_load: FullLoadCurve | None = None
+    """Full-load curve the model describes, in net engine torque [N·m]."""
     source: str = ""
+    driveline_efficiency: float | None = None
+    """For a map in brake (crankshaft) torque: net torque / brake torque [-]; None for a net-torque map."""
     backend: str = "lookup"
     _interp: RegularGridInterpolator = field(init=False, repr=False, compare=False)
 
@@ -216,14 +223,27 @@ class LookupModel:
 
     @classmethod
     def for_vehicle(cls, fuel_map: FuelMap, vehicle, *, idle_fuel_rate_kg_s: float | None = None,
-                    full_load: FullLoadCurve | None = None, source: str = "") -> "LookupModel":
-        """The model of ``vehicle`` with ``fuel_map``; idle fuelling default: the map at idle speed, zero torque."""
+                    full_load: FullLoadCurve | None = None, source: str = "",
+                    driveline_efficiency: float | None = None) -> "LookupModel":
+        """The model of ``vehicle`` with ``fuel_map``; idle fuelling default: the map at idle speed, zero torque.
+
+        :param full_load: on the map's torque basis (brake torque when ``driveline_efficiency`` is given).
+        :param driveline_efficiency: give it for a map in brake torque [-].
+        """
         if idle_fuel_rate_kg_s is None:
             idle_fuel_rate_kg_s = float(fuel_map(vehicle.idle_speed_rad_s, 0.0))
+        if full_load is not None and driveline_efficiency is not None:
+            full_load = FullLoadCurve(full_load.speed_rad_s, full_load.torque_nm * driveline_efficiency)
         return cls(fuel_map=fuel_map, overall_ratios=tuple(vehicle.overall_ratio(g)
                                                             for g in range(1, vehicle.gear_count + 1)),
                    wheel_radius_m=vehicle.wheel_radius_m, idle_fuel_rate_kg_s=idle_fuel_rate_kg_s,
-                   full_load=full_load if full_load is not None else vehicle.full_load, source=source)
+                   full_load=full_load if full_load is not None else vehicle.full_load, source=source,
+                   driveline_efficiency=driveline_efficiency)
+
+    def map_torque_nm(self, net_torque_nm) -> np.ndarray:
+        """The map's torque coordinate [N·m] for a net engine torque [N·m]: itself, or brake torque T/η."""
+        torque = np.asarray(net_torque_nm, dtype=float)
+        return torque if self.driveline_efficiency is None else torque / self.driveline_efficiency
 
     def engine_point(self, gear: int, speed_m_s, force_n) -> tuple[np.ndarray, np.ndarray]:
         """(engine speed [rad/s], net torque [N·m]) in ``gear`` at road speed and tractive force."""
@@ -231,6 +251,7 @@ class LookupModel:
 
     def fuel_rate_kg_s(self, gear: int, speed_m_s: np.ndarray, force_n: np.ndarray) -> np.ndarray:
         omega, torque = self.engine_point(gear, speed_m_s, force_n)
+        torque = self.map_torque_nm(torque)
         shape = np.broadcast(omega, torque).shape
         pts = np.stack([np.broadcast_to(omega, shape).ravel(), np.broadcast_to(torque, shape).ravel()], axis=-1)
         return np.maximum(self._interp(pts).reshape(shape), 0.0)
@@ -251,6 +272,9 @@ class LookupModel:
             },
             "provenance": list(m.provenance),
         }
+        if self.driveline_efficiency is not None:
+            out["map_torque"] = "brake"
+            out["driveline_efficiency"] = self.driveline_efficiency
         if self.full_load is not None:
             out["full_load"] = {"speed_rpm": [float(f"{w * RPM_PER_RAD_S:.6g}") for w in self.full_load.speed_rad_s],
                                 "torque_Nm": [float(t) for t in self.full_load.torque_nm]}
