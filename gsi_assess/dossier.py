@@ -24,6 +24,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, field_validator, model_validator
 
 from .errors import UserError
+from .uncertainty.settings import UncertaintySection
 from .units import rpm_to_rad_s
 from .validation import validate
 from .vehicle import Fuel, FullLoadCurve, Vehicle
@@ -331,6 +332,8 @@ class Dossier(Strict):
     statistics: StatisticsSection = Field(default_factory=StatisticsSection,
                                           description="How measured tests are compared.")
     outputs: Outputs = Field(default_factory=Outputs, description="What to write.")
+    uncertainty: UncertaintySection = Field(default_factory=UncertaintySection,
+                                            description="Intervals on the modelled results (on by default).")
 
     @model_validator(mode="after")
     def _names(self):

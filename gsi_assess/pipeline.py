@@ -41,6 +41,7 @@ from .results import (
 )
 from .shifting import upshift_speeds_kmh
 from .simulate import evaluate, gear_fields, shift_events, trace
+from .uncertainty.assess import assess_uncertainty
 from .units import G_PER_KG, M_PER_KM, rad_s_to_rpm
 from .validation import validate
 
@@ -395,7 +396,8 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
         traces_bound = trace(fields, bound[1])
     else:
         traces_bound = None
-    artefacts = {"cycle": cycle, "fields": fields, "traces": traces, "dp_trace": traces_bound}
+    artefacts = {"cycle": cycle, "fields": fields, "traces": traces, "dp_trace": traces_bound,
+                 "sequences": {n: sequences[n].gear for n in names}}
     return cycle_result, artefacts
 
 
@@ -509,6 +511,7 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         cycles[key], artefacts[key] = run_cycle(plan, prepared[key], extra, bounds.get(key))
     gsi, rule = _choose_gsi_schedule(plan, cycles)
     measured, validation = assess_measured(plan, cycles, extra)
+    uncertainty, _ = assess_uncertainty(plan, cycles, artefacts)
 
     used: list[PluginUse] = []
     seen = set()
@@ -555,6 +558,7 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         measurements=measured,
         measurements_cycle=plan.measurements_cycle if measured is not None else None,
         validation=validation,
+        uncertainty=uncertainty,
         plugins=used,
         environment=_environment(),
     )

@@ -13,6 +13,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from .search.gsi_search import GsiSearchResult
 from .search.outcome import DpBoundResult, GeneticSearchResult, GridSearchResult
+from .uncertainty.outcome import ScheduleUncertainty, UncertaintySummary
 
 FORMAT_NAME = "gsi-assess-results"
 FORMAT_VERSION = 1
@@ -78,6 +79,10 @@ class ScheduleResult(Out):
     feasible: bool = Field(description="True when no sample is infeasible.")
     meets_constraints: bool = Field(description="Feasible and within the dossier's drivability constraints.")
     constraint_violations: list[str] = Field(description="Why the schedule misses the constraints, if it does.")
+    uncertainty: ScheduleUncertainty | None = Field(None, description="Intervals on the modelled figures above and "
+                                                                      "their budget (None where the model has no "
+                                                                      "calibration data: see AssessmentResult."
+                                                                      "uncertainty).")
 
 
 class PhaseInfo(Out):
@@ -169,5 +174,7 @@ class AssessmentResult(Out):
                                                              "g CO2/km and that the validation compares with.")
     validation: dict | None = Field(None, description="Simulated against measured fuel: per-schedule errors, the "
                                                       "trendline measured = a·simulated + b, corrected predictions.")
+    uncertainty: UncertaintySummary | None = Field(None, description="What the intervals on modelled results "
+                                                                     "cover and how they were computed.")
     plugins: list[PluginUse] = Field(description="Plugins that supplied what this assessment used.")
     environment: dict[str, str] = Field(description="Versions of Python and the main dependencies.")

@@ -83,6 +83,8 @@ class GearFit:
     sample_direction: np.ndarray
     direction_coefficients: dict[str, np.ndarray] | None = None
     """direction 'both': the surface of each ramp direction."""
+    selections: tuple[TestSelection, ...] = ()
+    """The ramp tests whose data the surface was fitted to (for an extrapolated gear: every mapped gear's)."""
     diagnostics: dict = field(default_factory=dict)
 
     def fuel_rate_kg_s(self, speed_m_s, force_n) -> np.ndarray:
@@ -246,8 +248,9 @@ def _residual_stats(coef: np.ndarray, speed, force, fuel) -> dict:
     }
 
 
-def _fit_sets(sel: list[TestSelection], direction: str) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """The point sets one surface each is fitted to (several for 'both'; their mean is the model)."""
+def point_sets(sel: list[TestSelection], direction: str) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """The point sets (speed [m/s], force [N], fuel [kg/s]) one surface each is fitted to, from the tests
+    ``sel`` (several sets for direction 'both'; the model is the mean of their surfaces)."""
     def cat(parts):
         return tuple(np.concatenate([p[k] for p in parts]) if parts else np.zeros(0) for k in range(3))
 
@@ -304,7 +307,7 @@ def _fit_mapped(gear: int, sels: list[TestSelection], settings: SelectionSetting
                                    f"usable {which}samples ({listed} km/h){extra}; a surface quadratic in road speed "
                                    f"needs {fit.min_setpoints} (fit.min_setpoints)", fit)
     used = [s for s in sels if round(s.test.setpoint_m_s * KMH_PER_M_S, 1) in good]
-    sets = _fit_sets(used, settings.direction)
+    sets = point_sets(used, settings.direction)
     coefs = [_lstsq(*pts) for pts in sets]
     coef = np.mean(coefs, axis=0)
     sample_parts = [(s.test.speed_m_s[m], s.test.force_n[m], s.fuel_kg_s[m],
@@ -317,7 +320,8 @@ def _fit_mapped(gear: int, sels: list[TestSelection], settings: SelectionSetting
                      point_fuel_kg_s=pfuel, sample_speed_m_s=sv, sample_force_n=sf, sample_fuel_kg_s=sfuel,
                      sample_setpoint_m_s=ssp, sample_direction=sdir,
                      direction_coefficients=({"rising": coefs[0], "falling": coefs[1]}
-                                             if settings.direction == "both" else None))
+                                             if settings.direction == "both" else None),
+                     selections=tuple(used))
     all_samples = sum(s.samples for s in sels)
     diffs = [d for d in (direction_difference(s) for s in sels) if d is not None]
     extra = {
@@ -369,20 +373,20 @@ def _extrapolate(gear: int, mapped: dict[int, GearFit], settings: SelectionSetti
         return speed * ratio_g / ratio_e, force * ratio_e / ratio_g
 
     # Re-build the fit point sets per direction so that 'both' still fits each ramp separately.
-    point_sets: list[list] = []
+    by_direction: list[list] = []
     for g in sources:
         f = mapped[g]
         if settings.direction == "both":
             for d, slot in ((RISING, 0), (FALLING, 1)):
                 m = f.sample_direction == d
-                while len(point_sets) <= slot:
-                    point_sets.append([])
-                point_sets[slot].append((*carry(g, f.sample_speed_m_s[m], f.sample_force_n[m]), f.sample_fuel_kg_s[m]))
+                while len(by_direction) <= slot:
+                    by_direction.append([])
+                by_direction[slot].append((*carry(g, f.sample_speed_m_s[m], f.sample_force_n[m]), f.sample_fuel_kg_s[m]))
         else:
-            if not point_sets:
-                point_sets.append([])
-            point_sets[0].append((*carry(g, f.point_speed_m_s, f.point_force_n), f.point_fuel_kg_s))
-    sets = [tuple(np.concatenate([p[k] for p in parts]) for k in range(3)) for parts in point_sets]
+            if not by_direction:
+                by_direction.append([])
+            by_direction[0].append((*carry(g, f.point_speed_m_s, f.point_force_n), f.point_fuel_kg_s))
+    sets = [tuple(np.concatenate([p[k] for p in parts]) for k in range(3)) for parts in by_direction]
     coefs = [_lstsq(*pts) for pts in sets]
     coef = np.mean(coefs, axis=0)
     sv, sf, sfuel, ssp, sdir = [], [], [], [], []
@@ -401,7 +405,8 @@ def _extrapolate(gear: int, mapped: dict[int, GearFit], settings: SelectionSetti
                      sample_fuel_kg_s=np.concatenate(sfuel), sample_setpoint_m_s=np.concatenate(ssp),
                      sample_direction=np.concatenate(sdir),
                      direction_coefficients=({"rising": coefs[0], "falling": coefs[1]}
-                                             if settings.direction == "both" else None))
+                                             if settings.direction == "both" else None),
+                     selections=tuple(s for g in sources for s in mapped[g].selections))
     result.diagnostics = _gear_diagnostics(result, vehicle, {"valid_speed_range_kmh": _range(result.sample_speed_m_s,
                                                                                               KMH_PER_M_S)})
     return result

@@ -1,0 +1,123 @@
+"""Benchmark: what the intervals on modelled results cost.
+
+Usage: ``python benchmarks/bench_uncertainty.py [--repeat 7] [--replicates 200 1000] [--example]
+[--compare PATH]``
+
+* ``step`` lines: the example dossier resolved and computed once; then, interleaved ``--repeat``
+  times, the uncertainty step alone (replicates drawn and refitted, cross-validation, every
+  schedule of every cycle evaluated under every replicate, intervals and budgets built) for each
+  ``--replicates``. Median, min and max [s].
+* ``example`` lines (``--example``): the whole example run (``gsi-assess examples/berlingo/dossier.yaml``,
+  every writer, signed PDF) as a fresh process, with the intervals on and switched off
+  (``uncertainty: {enabled: false}`` in a copy), interleaved; with ``--compare PATH`` also the code
+  tree at PATH (e.g. a checkout of main before the intervals), run with ``PYTHONPATH=PATH``.
+  Median, min and max wall and CPU time [s].
+
+The machine is shared: the load average is printed with each line; compare medians of interleaved runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+EXAMPLE = REPO / "examples" / "berlingo" / "dossier.yaml"
+
+
+def emit(line: dict) -> None:
+    print(json.dumps({**line, "loadavg_1min": round(os.getloadavg()[0], 2), "cores": os.cpu_count()}), flush=True)
+
+
+def stats(values: list[float]) -> dict:
+    v = sorted(values)
+    return {"median": round(v[len(v) // 2], 4), "min": round(v[0], 4), "max": round(v[-1], 4), "runs": len(v)}
+
+
+def bench_step(repeat: int, replicates: list[int]) -> None:
+    sys.path.insert(0, str(REPO))
+    from gsi_assess.dossier import load_dossier
+    from gsi_assess.pipeline import compute, resolve
+    from gsi_assess.plugins import build_registry
+    from gsi_assess.uncertainty.assess import assess_uncertainty
+
+    registry = build_registry()
+    plan = resolve(load_dossier(EXAMPLE), registry)
+    result, artefacts = compute(plan)
+    cycles = result.cycles
+    times: dict[int, list[float]] = {r: [] for r in replicates}
+    d = plan.loaded.dossier
+    for _ in range(repeat):
+        for r in replicates:
+            object.__setattr__(d, "uncertainty", d.uncertainty.model_copy(update={"replicates": r}))
+            start = time.perf_counter()
+            assess_uncertainty(plan, cycles, artefacts)
+            times[r].append(time.perf_counter() - start)
+    for r in replicates:
+        emit({"bench": "uncertainty_step", "dossier": "examples/berlingo/dossier.yaml", "replicates": r,
+              "schedules": sum(len(c.schedules) for c in cycles.values()), "cycles": len(cycles),
+              "seconds": stats(times[r])})
+
+
+def _run(argv, env, cwd) -> tuple[float, float]:
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    subprocess.run(argv, env=env, cwd=cwd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def bench_example(repeat: int, compare: str | None) -> None:
+    work = Path(tempfile.mkdtemp(prefix="bench-uncertainty-"))
+    try:
+        shutil.copytree(EXAMPLE.parent, work / "berlingo", ignore=shutil.ignore_patterns("gsi-out", "OUT*"))
+        on = work / "berlingo" / "dossier.yaml"
+        off = work / "berlingo" / "dossier-off.yaml"
+        d = yaml.safe_load(on.read_text())
+        d["uncertainty"] = {"enabled": False}
+        off.write_text(yaml.safe_dump(d, sort_keys=False))
+        variants = {"intervals on": (on, None), "intervals off": (off, None)}
+        if compare:
+            variants["compare tree"] = (on, compare)
+        exe = [sys.executable, "-m", "gsi_assess"]
+        results = {k: ([], []) for k in variants}
+        for i in range(repeat):
+            for name, (dossier, tree) in variants.items():
+                env = dict(os.environ)
+                env["PYTHONPATH"] = tree if tree else str(REPO)
+                wall, cpu = _run(exe + [str(dossier), "-o", str(work / f"out-{i}-{len(name)}")], env, work)
+                results[name][0].append(wall)
+                results[name][1].append(cpu)
+        for name, (wall, cpu) in results.items():
+            emit({"bench": "example_run", "variant": name, "tree": variants[name][1] or str(REPO),
+                  "wall_s": stats(wall), "cpu_s": stats(cpu)})
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--replicates", type=int, nargs="+", default=[200, 1000])
+    ap.add_argument("--example", action="store_true", help="also time whole example runs (slow: ~20 s each)")
+    ap.add_argument("--compare", help="code tree to compare the example run with (PYTHONPATH)")
+    args = ap.parse_args(argv)
+    bench_step(args.repeat, args.replicates)
+    if args.example:
+        bench_example(args.repeat, args.compare)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
