@@ -15,7 +15,7 @@ import warnings
 from pathlib import Path
 
 from . import __version__
-from .errors import UserError
+from .errors import UserError, clean_text
 
 EXIT_OK = 0
 EXIT_INTERNAL = 1
@@ -38,17 +38,18 @@ def cmd_run(args) -> int:
 
     outcome = run_assessment(args.dossier, outdir=args.output, registry=_registry())
     result = outcome.result
+    safe = clean_text  # names come from the dossier: no control or bidi character reaches the terminal
     for key, cycle in result.cycles.items():
-        print(f"{cycle.name} ({cycle.hz:g} Hz, {cycle.start} start), baseline {cycle.baseline}:")
+        print(safe(f"{cycle.name} ({cycle.hz:g} Hz, {cycle.start} start), baseline {cycle.baseline}:"))
         for s in cycle.schedules.values():
             flag = "" if s.meets_constraints else "   [" + "; ".join(s.constraint_violations) + "]"
-            print(f"  {s.name:>8}  {s.fuel_g['total']:8.1f} g  {s.fuel_l_per_100km['total']:5.2f} l/100 km  "
-                  f"{s.co2_g_km['total']:6.1f} g CO2/km  saving {s.saving_pct['total']:+6.2f} %{flag}")
+            print(safe(f"  {s.name:>8}  {s.fuel_g['total']:8.1f} g  {s.fuel_l_per_100km['total']:5.2f} l/100 km  "
+                       f"{s.co2_g_km['total']:6.1f} g CO2/km  saving {s.saving_pct['total']:+6.2f} %{flag}"))
     if result.gsi_schedule:
-        print(f"GSI schedule: {result.gsi_schedule} ({result.gsi_schedule_rule})")
-    print(f"wrote {len(outcome.files)} file(s) to {outcome.outdir}:")
+        print(safe(f"GSI schedule: {result.gsi_schedule} ({result.gsi_schedule_rule})"))
+    print(safe(f"wrote {len(outcome.files)} file(s) to {outcome.outdir}:"))
     for path in outcome.files:
-        print(f"  {path}")
+        print(safe(f"  {path}"))
     return EXIT_OK
 
 
@@ -59,8 +60,8 @@ def cmd_validate(args) -> int:
     loaded = load_dossier(args.dossier)
     plan = resolve(loaded, _registry())
     files = [p for _, _, p in plan.context.inputs]
-    print(f"{loaded.path}: valid dossier (format version {loaded.dossier.format_version}); "
-          f"{len(plan.schedules)} schedules, {len(plan.cycles)} cycle(s), {len(files)} further input file(s) checked")
+    print(clean_text(f"{loaded.path}: valid dossier (format version {loaded.dossier.format_version}); "
+          f"{len(plan.schedules)} schedules, {len(plan.cycles)} cycle(s), {len(files)} further input file(s) checked"))
     return EXIT_OK
 
 
@@ -206,7 +207,7 @@ def _normalise(argv: list[str], parser: argparse.ArgumentParser) -> list[str]:
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
-    print(f"gsi-assess: warning: {message}", file=sys.stderr)
+    print(f"gsi-assess: warning: {clean_text(str(message))}", file=sys.stderr)
 
 
 def main(argv: list[str] | None = None) -> int:

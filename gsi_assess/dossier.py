@@ -15,7 +15,6 @@ the same field paths.
 from __future__ import annotations
 
 import datetime as dt
-import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
@@ -396,8 +395,7 @@ def load_dossier(path: str | Path) -> LoadedDossier:
         raise UserError("a dossier must be a YAML mapping (key: value lines) at the top level", file=path,
                         line=1, hint="start from examples/berlingo/dossier.yaml")
     dossier = validate(Dossier, document.data, doc=document)
-    return LoadedDossier(path=path, document=document, dossier=dossier,
-                         sha256=hashlib.sha256(path.read_bytes()).hexdigest())
+    return LoadedDossier(path=path, document=document, dossier=dossier, sha256=document.sha256)
 
 
 def dossier_json_schema() -> dict:

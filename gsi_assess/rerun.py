@@ -5,9 +5,8 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
-import yaml
-
 from .errors import UserError
+from .yamlsource import parse_yaml
 from .report.json_report import RESULTS_FILE, results_json
 
 
@@ -15,8 +14,8 @@ def _find_dossier(files: dict[str, bytes]) -> str | None:
     for name, data in files.items():
         if name.endswith((".yaml", ".yml")) and "/" not in name:
             try:
-                doc = yaml.safe_load(data)
-            except yaml.YAMLError:
+                doc = parse_yaml(data.decode("utf-8"), path=name).data
+            except (UnicodeDecodeError, UserError):
                 continue
             if isinstance(doc, dict) and doc.get("format") == "gsi-assess-dossier":
                 return name

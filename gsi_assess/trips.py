@@ -72,7 +72,8 @@ from scipy.interpolate import PchipInterpolator
 
 from .cycle import DriveCycle, Phase
 from .cycle_data import PHASE_KINDS
-from .errors import UserError
+from .errors import UserError, excerpt, excerpt_list
+from .inputfiles import read_bytes
 from .units import KMH_PER_M_S, M_PER_KM
 
 DEFAULT_HZ = 10.0
@@ -208,12 +209,7 @@ def _unit_of_name(column: str) -> str | None:
 
 # ---- reading ---------------------------------------------------------------------------------
 def _read_table(path: Path, delimiter: str | None) -> _Table:
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise UserError("trip file not found", file=path, hint="check the path") from None
-    except IsADirectoryError:
-        raise UserError("trip file is a directory, not a file", file=path) from None
+    data = read_bytes(path, what="trip file", kind="data")
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
@@ -228,11 +224,16 @@ def _read_table(path: Path, delimiter: str | None) -> _Table:
     if delimiter is None:
         counts = {d: header_text.count(d) for d in (",", ";", "\t")}
         delimiter = max(counts, key=counts.get) if max(counts.values()) else ","
-    parsed = list(csv.reader([line for _, line in numbered], delimiter=delimiter))
+    reader = csv.reader([line for _, line in numbered], delimiter=delimiter)
+    try:
+        parsed = list(reader)
+    except csv.Error as exc:
+        raise UserError(f"not readable as CSV: {exc}", file=path, line=numbered[max(reader.line_num - 1, 0)][0],
+                        hint="one sample per line, cells separated by commas") from None
     header = [cell.strip() for cell in parsed[0]]
     if len(set(header)) != len(header):
         twice = next(name for name in header if header.count(name) > 1)
-        raise UserError(f"column {twice!r} appears twice in the header", file=path, line=header_line)
+        raise UserError(f"column {excerpt(twice)} appears twice in the header", file=path, line=header_line)
     return _Table(header=header, header_line=header_line, lines=[k for k, _ in numbered[1:]], rows=parsed[1:],
                   sha256=hashlib.sha256(data).hexdigest())
 
@@ -241,8 +242,8 @@ def _column_index(table: _Table, name: str, what: str, parameter: str, path: Pat
     try:
         return table.header.index(name)
     except ValueError:
-        raise UserError(f"no {what} column {name!r}", file=path, line=table.header_line, field=name,
-                        hint=f"columns found: {', '.join(table.header) or 'none'}; name the right one with "
+        raise UserError(f"no {what} column {excerpt(name)}", file=path, line=table.header_line, field=name,
+                        hint=f"columns found: {excerpt_list(table.header)}; name the right one with "
                              f"{parameter}=...") from None
 
 
@@ -253,13 +254,13 @@ def _speed_column(table: _Table, speed_column: str | None, speed_unit: str, path
         speed_column = next((c for c in candidates if c in table.header), None)
         if speed_column is None:
             others = [c for c in table.header if _unit_of_name(c) not in (None, speed_unit)]
-            hint = (f"column {others[0]!r} names another unit: pass speed_unit='{_unit_of_name(others[0])}'"
-                    if others else f"columns found: {', '.join(table.header)}; name it with speed_column=...")
+            hint = (f"column {excerpt(others[0])} names another unit: pass speed_unit='{_unit_of_name(others[0])}'"
+                    if others else f"columns found: {excerpt_list(table.header)}; name it with speed_column=...")
             raise UserError(f"no speed column (looked for {' and '.join(candidates)})", file=path,
                             line=table.header_line, hint=hint)
     named_unit = _unit_of_name(speed_column)
     if named_unit is not None and named_unit != speed_unit:
-        raise UserError(f"column {speed_column!r} is named for {named_unit} but speed_unit is {speed_unit!r}",
+        raise UserError(f"column {excerpt(speed_column)} is named for {named_unit} but speed_unit is {speed_unit!r}",
                         file=path, line=table.header_line, field=speed_column,
                         hint=f"pass speed_unit='{named_unit}' if the values are in {named_unit}, "
                              f"otherwise rename the column")
@@ -278,9 +279,9 @@ def _number(cell: str, *, allow_missing: bool, path: Path, line: int, field: str
     except ValueError:
         hint = ("use '.' as the decimal separator" if re.fullmatch(r"[-+]?\d+,\d+", text)
                 else "expected a plain number such as 12.5")
-        raise UserError(f"{text!r} is not a number", file=path, line=line, field=field, hint=hint) from None
+        raise UserError(f"{excerpt(text)} is not a number", file=path, line=line, field=field, hint=hint) from None
     if math.isinf(value):
-        raise UserError(f"{text!r} is not a finite number", file=path, line=line, field=field)
+        raise UserError(f"{excerpt(text)} is not a finite number", file=path, line=line, field=field)
     return value
 
 
@@ -546,7 +547,7 @@ def _phases(s: _Samples, origin: float, grid: np.ndarray, columns: _Columns, pat
     for n, k in enumerate(starts):
         label = str(labels[k])
         if bounds[n + 1] <= bounds[n] + 1e-9:
-            raise UserError(f"phase {label!r} starting at t = {time[k]:g} s lasts less than one sample",
+            raise UserError(f"phase {excerpt(label)} starting at t = {time[k]:g} s lasts less than one sample",
                             file=path, line=int(s.lines[k]), field=columns.phase,
                             hint="merge it into the phase before or after")
         base = re.sub(r"[^0-9a-z]+", "_", label.lower()).strip("_") or "phase"

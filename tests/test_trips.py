@@ -227,7 +227,7 @@ ERRORS = {
                                 "acceleration of +8.3 m/s² between t = 499 s (line 504) and t = 500 s",
                                 504, "speed_kmh", "check the speed unit"),
     "missing time column": (_rows(), "t,speed_kmh", {}, "no time column 'time_s'", 4, "time_s",
-                            "columns found: t, speed_kmh"),
+                            "columns found: 't', 'speed_kmh'"),
     "missing speed column": (_rows(), "time_s,v", {}, "no speed column (looked for speed_kmh and speed)", 4, None,
                              "speed_column="),
     "missing grade column": (_rows(), None, {"grade_column": "grade_pct"}, "no grade column 'grade_pct'", 4,

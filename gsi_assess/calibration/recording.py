@@ -18,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import UserError
+from ..errors import UserError, excerpt
+from ..inputfiles import read_bytes
 from ..units import G_PER_KG, KMH_PER_M_S, M3_PER_L, MOLAR_MASS_C_G_MOL
 
 # ---------------------------------------------------------------------- format
@@ -164,11 +165,9 @@ def _error(message: str, source: str, *, line: int | None = None, column: str | 
 
 def _read_text(path: Path, source: str) -> str:
     try:
-        return path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise _error("recording not found", source, hint="check the path") from None
-    except IsADirectoryError:
-        raise _error("is a directory, not a recording file", source) from None
+        return read_bytes(path, what="recording", kind="data").decode("utf-8-sig")
+    except UserError as exc:
+        raise _error(exc.message, source, hint=exc.hint) from None
     except UnicodeDecodeError as exc:
         raise _error(f"not UTF-8 text ({exc.reason} at byte {exc.start})", source,
                      hint="save the recording as UTF-8 CSV") from None
@@ -183,14 +182,14 @@ def _to_numbers(cells: list[str], lines: list[int], source: str, column: str) ->
                 float(cell)
             except ValueError:
                 text = cell.strip()
-                what = "empty cell (missing value)" if not text else f"not a number: {text!r}"
+                what = "empty cell (missing value)" if not text else f"not a number: {excerpt(text)}"
                 raise _error(what, source, line=line, column=column,
                              hint="every cell of a data row must hold a number") from None
         raise  # pragma: no cover - float() and numpy agree on what a number is
     bad = ~np.isfinite(values)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        what = "missing value (NaN)" if np.isnan(values[i]) else f"infinite value ({cells[i].strip()})"
+        what = "missing value (NaN)" if np.isnan(values[i]) else f"infinite value ({excerpt(cells[i].strip())})"
         raise _error(what, source, line=lines[i], column=column,
                      hint="remove or repair the row; gsi-assess does not fill in missing samples")
     return values
@@ -235,7 +234,10 @@ def read_recording(path: str | Path, *, carbon_mass_fraction: float = DEFAULT_CA
                      hint=f"the first line that is not a # comment names the columns: {', '.join(REQUIRED_COLUMNS)}, "
                           f"{FUEL} (see FORMAT.md)")
     header_line, header_text = header
-    names = [c.strip() for c in next(csv.reader([header_text]))]
+    try:
+        names = [c.strip() for c in next(csv.reader([header_text]))]
+    except csv.Error as exc:
+        raise _error(f"header not readable as CSV: {exc}", source, line=header_line) from None
     index: dict[str, int] = {}
     canonical = {c.lower(): c for c in KNOWN_COLUMNS}
     for j, col in enumerate(names):
@@ -245,11 +247,11 @@ def read_recording(path: str | Path, *, carbon_mass_fraction: float = DEFAULT_CA
         if key is None:
             hint = _LOOKALIKES.get(col.lower())
             if hint:
-                raise _error(f"column {col!r} is not in a unit gsi-assess reads", source, line=header_line,
+                raise _error(f"column {excerpt(col)} is not in a unit gsi-assess reads", source, line=header_line,
                              column=col, hint=hint)
             continue  # other columns (engine speed, comments, ...) are ignored
         if key in index:
-            raise _error(f"column {col!r} appears twice", source, line=header_line, column=col)
+            raise _error(f"column {excerpt(col)} appears twice", source, line=header_line, column=col)
         index[key] = j
     missing = [c for c in REQUIRED_COLUMNS if c not in index]
     if missing:
@@ -272,7 +274,11 @@ def read_recording(path: str | Path, *, carbon_mass_fraction: float = DEFAULT_CA
         raise _error(f"no fuel signal: neither {FUEL} nor {CO2}", source, line=header_line, column=FUEL,
                      hint=f"add {FUEL} (g/s), or {CO2} (volume %) with {FLOW_L} or {FLOW_M3} for a carbon balance")
 
-    rows = list(csv.reader(data_text))
+    reader = csv.reader(data_text)
+    try:
+        rows = list(reader)
+    except csv.Error as exc:
+        raise _error(f"not readable as CSV: {exc}", source, line=data_lines[max(reader.line_num - 1, 0)]) from None
     width = len(names)
     for row, line in zip(rows, data_lines):
         if len(row) != width:

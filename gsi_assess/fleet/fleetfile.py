@@ -31,13 +31,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from ..dossier import SigningSection
 from ..errors import UserError
 from ..validation import validate
-from ..yamlsource import YamlDocument, read_yaml
+from ..yamlsource import YamlDocument, read_yaml, yaml_format
 
 FORMAT_NAME = "gsi-assess-fleet"
 FORMAT_VERSION = 1
@@ -125,13 +124,7 @@ class BatchInput:
 
 def _yaml_format(path: Path) -> str | None:
     """The top-level ``format`` of a YAML file, or None if it has none or cannot be read."""
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, yaml.YAMLError):
-        return None
-    if isinstance(data, dict) and isinstance(data.get("format"), str):
-        return data["format"]
-    return None
+    return yaml_format(path)
 
 
 def _entry_error(doc: YamlDocument, index: int, name: str, message: str, hint: str | None = None) -> UserError:

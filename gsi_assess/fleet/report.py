@@ -48,7 +48,7 @@ def savings_figure(summary: FleetSummary, cycle: str) -> str:
         if stats.weighted_co2_saving_g_km is not None:
             ax.axvline(stats.weighted_co2_saving_g_km, color="#c0392b", linestyle="--", linewidth=1.2,
                        label=f"weighted mean {stats.weighted_co2_saving_g_km:.2f} g/km")
-        ax.set_xlabel("GSI CO$_2$ saving [g/km]")
+        ax.set_xlabel("GSI CO₂ saving [g/km]")
         ax.set_ylabel(label)
         ax.yaxis.set_major_locator(MaxNLocator(integer=True))
         if stats.weighted_co2_saving_g_km is not None:
@@ -73,7 +73,7 @@ def target_figure(summary: FleetSummary) -> str:
                 va="center", fontsize=8)
     ax.set_yticks(y, [s.cycle for s in cycles])
     ax.set_xlim(0, target)
-    ax.set_xlabel(f"CO$_2$ [g/km] of the {target:g} g/km complementary-measures target")
+    ax.set_xlabel(f"CO₂ [g/km] of the {target:g} g/km complementary-measures target")
     ax.legend(fontsize=7, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, frameon=False)
     fig.tight_layout()
     return figures.to_svg(fig)

@@ -34,7 +34,8 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import RegularGridInterpolator
 
-from ..errors import UserError
+from ..errors import UserError, excerpt
+from ..inputfiles import read_bytes
 from ..units import G_PER_KG, RPM_PER_RAD_S
 from ..vehicle import FullLoadCurve
 from .base import road_to_engine
@@ -82,9 +83,7 @@ def _read_csv(path: Path, columns: tuple[str, ...], what: str) -> tuple[list[str
     """The ``#`` lines, the named columns as floats (rows × columns) and each row's line number."""
     source = str(path)
     try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise UserError(f"{what} not found", file=source) from None
+        text = read_bytes(path, what=what, kind="data").decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise UserError(f"{what} is not UTF-8 text ({exc.reason})", file=source) from None
     comments, header, rows, lines = [], None, [], []
@@ -94,10 +93,15 @@ def _read_csv(path: Path, columns: tuple[str, ...], what: str) -> tuple[list[str
             continue
         if s.startswith("#"):
             comments.append(s[1:].strip())
-        elif header is None:
-            header = (no, [c.strip() for c in next(csv.reader([s]))])
+            continue
+        try:
+            cells = next(csv.reader([s]))
+        except csv.Error as exc:
+            raise UserError(f"{what} line not readable as CSV: {exc}", file=source, line=no) from None
+        if header is None:
+            header = (no, [c.strip() for c in cells])
         else:
-            rows.append(next(csv.reader([s])))
+            rows.append(cells)
             lines.append(no)
     if header is None:
         raise UserError(f"{what} has no header row", file=source, hint=f"name the columns {','.join(columns)}")
@@ -117,10 +121,10 @@ def _read_csv(path: Path, columns: tuple[str, ...], what: str) -> tuple[list[str
             try:
                 value = float(cell)
             except ValueError:
-                raise UserError("empty cell" if not cell else f"not a number: {cell!r}", file=source, line=line,
+                raise UserError("empty cell" if not cell else f"not a number: {excerpt(cell)}", file=source, line=line,
                                 field=col) from None
             if not np.isfinite(value):
-                raise UserError(f"missing value ({cell})", file=source, line=line, field=col,
+                raise UserError(f"missing value ({excerpt(cell)})", file=source, line=line, field=col,
                                 hint="every grid point needs a value")
             out[i, k] = value
     return comments, out, lines

@@ -34,6 +34,7 @@ def _pyplot():
         "font.family": "DejaVu Sans",
         "axes.grid": True,
         "grid.alpha": 0.3,
+        "text.parse_math": False,  # labels carry user names: a '$' must never start mathtext
     })
     return plt
 

@@ -10,6 +10,7 @@ from pathlib import Path
 import jinja2
 from markupsafe import Markup, escape
 
+from ..errors import clean_text
 from ..resources import data_dir
 from ..results import AssessmentResult
 from . import figures
@@ -32,8 +33,17 @@ def fmt(value, digits: int = 1, signed: bool = False) -> str:
     return text
 
 
+def _render_safe(value):
+    """Every ``{{ … }}`` of the templates: text (dossier content included) without control or bidi
+    characters; markup built by the code (figures) and non-text values unchanged."""
+    if isinstance(value, str) and not isinstance(value, Markup):
+        return clean_text(value, allow_newlines=True)
+    return value
+
+
 def environment() -> jinja2.Environment:
     env = jinja2.Environment(
+        finalize=_render_safe,
         loader=jinja2.FileSystemLoader(str(data_dir("templates"))),
         autoescape=jinja2.select_autoescape(["html", "j2"]),
         undefined=jinja2.StrictUndefined,
@@ -48,7 +58,7 @@ def _img(svg: str, alt: str) -> Markup:
     """An SVG figure as an <img> with a data: URI: renderers treat it as one image, not as thousands of
     styled DOM nodes (WeasyPrint styles inline SVG through the whole HTML cascade, which is slow)."""
     data = base64.b64encode(svg.encode("utf-8")).decode("ascii")
-    return Markup(f'<img class="figure" alt="{escape(alt)}" src="data:image/svg+xml;base64,{data}">')
+    return Markup(f'<img class="figure" alt="{escape(clean_text(alt))}" src="data:image/svg+xml;base64,{data}">')
 
 
 def figure_set(result: AssessmentResult, artefacts: dict, plan) -> dict[str, dict[str, Markup]]:
