@@ -8,7 +8,6 @@ memory or hung run in one subprocess each, whose peak resident set size is asser
 
 from __future__ import annotations
 
-import json
 import os
 import subprocess
 import sys
@@ -22,37 +21,32 @@ PEAK_RSS_BOUND_MB = 400
 """Documented bound on the peak resident memory of a run that refuses a hostile dossier [MB]."""
 
 
+_MEASURED = """
+import resource, sys
+from gsi_assess.cli import main
+try:
+    code = main(sys.argv[2:])
+finally:
+    with open(sys.argv[1], "w") as handle:
+        handle.write(str(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss))
+sys.exit(code)
+"""
+
+
 def run_isolated(args: list[str], cwd: Path) -> tuple[int, str, float]:
     """Run ``gsi-assess ARGS`` in a fresh interpreter: (exit code, stderr, peak RSS [MB]).
 
-    The peak RSS is that child's own (``os.wait4``). The timeout only stops a hang from
-    stalling the suite; nothing here asserts on time."""
-    err_path = cwd / ".stderr"
-    with open(err_path, "wb") as err, open(os.devnull, "wb") as out:
-        proc = subprocess.Popen([sys.executable, "-m", "gsi_assess", *args], cwd=cwd, stdout=out, stderr=err)
-        try:
-            _, status, usage = _wait4(proc.pid, timeout_s=300)
-        except TimeoutError:
-            proc.kill()
-            proc.wait()
-            pytest.fail(f"gsi-assess {' '.join(args)} did not finish")
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    text = err_path.read_text(encoding="utf-8", errors="replace")
-    err_path.unlink()
-    return proc.returncode, text, usage.ru_maxrss / 1024.0
-
-
-def _wait4(pid: int, timeout_s: float):
-    import time
-
-    deadline = time.monotonic() + timeout_s
-    while True:
-        wpid, status, usage = os.wait4(pid, os.WNOHANG)
-        if wpid == pid:
-            return wpid, status, usage
-        if time.monotonic() > deadline:
-            raise TimeoutError
-        time.sleep(0.05)
+    The child reports its own peak resident set size when it ends. The timeout only stops a
+    hang from stalling the suite; nothing here asserts on time."""
+    rss_file = cwd / ".peak-rss"
+    try:
+        proc = subprocess.run([sys.executable, "-c", _MEASURED, str(rss_file), *args], cwd=cwd,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, timeout=300)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"gsi-assess {' '.join(args)} did not finish")
+    peak_kb = float(rss_file.read_text())
+    rss_file.unlink()
+    return proc.returncode, proc.stderr.decode("utf-8", errors="replace"), peak_kb / 1024.0
 
 
 def _single_error(err: str) -> str:
