@@ -22,21 +22,26 @@ PEAK_RSS_BOUND_MB = 400
 
 
 _MEASURED = """
-import resource, sys
+import sys
 from gsi_assess.cli import main
 try:
     code = main(sys.argv[2:])
 finally:
+    with open("/proc/self/status") as status:
+        peak_kb = next(line.split()[1] for line in status if line.startswith("VmHWM:"))
     with open(sys.argv[1], "w") as handle:
-        handle.write(str(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss))
+        handle.write(peak_kb)
 sys.exit(code)
 """
+"""The child reports the high-water mark of its own memory (VmHWM). Not ``ru_maxrss``: Linux carries
+a process's peak over ``exec``, so a child forked from a large pytest process would report the
+parent's size, not its own."""
 
 
 def run_isolated(args: list[str], cwd: Path) -> tuple[int, str, float]:
     """Run ``gsi-assess ARGS`` in a fresh interpreter: (exit code, stderr, peak RSS [MB]).
 
-    The child reports its own peak resident set size when it ends. The timeout only stops a
+    The child reports its own peak resident set size when it ends (:data:`_MEASURED`). The timeout only stops a
     hang from stalling the suite; nothing here asserts on time."""
     rss_file = cwd / ".peak-rss"
     try:
