@@ -12,6 +12,7 @@ import json
 import sys
 import traceback
 import warnings
+from functools import partial
 from pathlib import Path
 
 from . import __version__
@@ -20,11 +21,6 @@ from .errors import UserError, clean_text
 EXIT_OK = 0
 EXIT_INTERNAL = 1
 EXIT_USER = 2
-
-EXTENSION_MODULES = ("gsi_assess.gtr15.cli", "gsi_assess.signing.cli", "gsi_assess.calibration.cli",
-                     "gsi_assess.fleet.cli")
-"""Modules that add subcommands through ``register_cli(subparsers)``."""
-
 
 def _registry():
     from .plugins import build_registry
@@ -75,10 +71,15 @@ def cmd_plugins(args) -> int:
         return EXIT_OK
     for kind, label in KIND_LABELS.items():
         rows = [r for r in records if r["kind"] == kind]
-        print(f"{label}s ({len(rows)}):")
+        print(f"{_plural(label)} ({len(rows)}):")
         for r in rows:
             print(f"  {r['name']:<20} {r['distribution']} {r['version']}  — {r['description']}")
     return EXIT_OK
+
+
+def _plural(label: str) -> str:
+    """``shift strategy`` → ``shift strategies``, ``cycle`` → ``cycles``."""
+    return label[:-1] + "ies" if label.endswith("y") and label[-2:-1] not in "aeiou" else label + "s"
 
 
 def cmd_cycle(args) -> int:
@@ -135,15 +136,8 @@ def cmd_schema(args) -> int:
 
 
 # ------------------------------------------------------------------- parser
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="gsi-assess",
-        description="Assess the fuel and CO2 saving of a gear shift indicator. "
-                    "`gsi-assess DOSSIER.yaml` runs an assessment.",
-    )
-    parser.add_argument("--version", action="version", version=f"gsi-assess {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-
+def _register_core(sub) -> None:
+    """The assessment's own subcommands: run, validate, plugins, cycle, schema."""
     run = sub.add_parser("run", help="run an assessment (also: gsi-assess DOSSIER.yaml)",
                          description="Run the assessment a dossier describes and write its reports.")
     run.add_argument("dossier", type=Path, help="dossier YAML file")
@@ -176,31 +170,70 @@ def build_parser() -> argparse.ArgumentParser:
     sch.add_argument("--results", action="store_true", help="schema of results.json instead")
     sch.set_defaults(handler=cmd_schema)
 
-    import importlib
 
-    for module_name in EXTENSION_MODULES:
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:
-            if exc.name and module_name.startswith(exc.name):
-                continue  # extension not part of this build
-            raise
-        module.register_cli(sub)
-    try:
-        from .rerun import rerun_from_attachments
-        from .signing.cli import set_rerun_callback
+def _rerun_from_attachments(files: dict[str, bytes]) -> tuple[bool, str]:
+    """``verify --rerun``: re-run the embedded dossier (the assessment stack is imported only here)."""
+    from .rerun import rerun_from_attachments
 
-        set_rerun_callback(rerun_from_attachments)
-    except ModuleNotFoundError:
-        pass
+    return rerun_from_attachments(files)
+
+
+def _command_groups() -> list:
+    """Every group of subcommands, in the order ``--help`` lists them.
+
+    Each entry is ``register(subparsers)``; the modules behind them import their heavy
+    dependencies inside their handlers, so building the parser (``--help``, ``--version``)
+    stays cheap. A new subcommand is one more entry here.
+    """
+    from .calibration.cli import register_cli as calibration_commands
+    from .fleet.cli import register_cli as fleet_commands
+    from .gtr15.cli import register_cli as gtr15_commands
+    from .signing.cli import register_cli as signing_commands
+
+    return [
+        _register_core,
+        gtr15_commands,
+        partial(signing_commands, rerun=_rerun_from_attachments),
+        calibration_commands,
+        fleet_commands,
+    ]
+
+
+def _subcommand_parsers(parser: argparse.ArgumentParser):
+    """Every parser below ``parser`` (subcommands, and theirs, e.g. ``dyno simulate``)."""
+    for action in parser._actions:  # argparse keeps its subparsers among the actions
+        if isinstance(action, argparse._SubParsersAction):
+            for child in dict.fromkeys(action.choices.values()):
+                yield child
+                yield from _subcommand_parsers(child)
+
+
+def _add_common_options(parser: argparse.ArgumentParser) -> None:
+    """Options every command and subcommand takes (``--help`` comes with argparse)."""
+    if "--version" not in parser._option_string_actions:
+        parser.add_argument("--version", action="version", version=f"gsi-assess {__version__}",
+                            help="print the version and exit")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The complete command line: the top-level parser with every subcommand registered."""
+    parser = argparse.ArgumentParser(
+        prog="gsi-assess",
+        description="Assess the fuel and CO2 saving of a gear shift indicator. "
+                    "`gsi-assess DOSSIER.yaml` runs an assessment.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for register in _command_groups():
+        register(sub)
+    for p in (parser, *_subcommand_parsers(parser)):
+        _add_common_options(p)
     return parser
 
 
 def _normalise(argv: list[str], parser: argparse.ArgumentParser) -> list[str]:
     """Allow ``gsi-assess DOSSIER.yaml`` as a shorthand for ``gsi-assess run DOSSIER.yaml``."""
-    commands = set()
-    for action in parser._subparsers._group_actions:  # argparse keeps subcommands here
-        commands.update(action.choices)
+    commands = {name for action in parser._actions if isinstance(action, argparse._SubParsersAction)
+                for name in action.choices}
     if argv and not argv[0].startswith("-") and argv[0] not in commands:
         return ["run", *argv]
     return argv

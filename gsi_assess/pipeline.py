@@ -7,6 +7,7 @@ computation, so ``gsi-assess validate`` and a real run fail the same way.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import hashlib
 import os
@@ -23,7 +24,7 @@ import numpy as np
 
 from . import __version__
 from .context import RunContext
-from .dossier import LoadedDossier, VehicleSection, load_dossier
+from .dossier import LoadedDossier, VehicleSection, _loc, load_dossier
 from .errors import UserError
 from .models.base import COLD_START_LIMITATION, cold_start_model
 from .plugins import Registry, build_registry
@@ -85,7 +86,26 @@ class Outcome:
 
 
 def resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
-    """Resolve every plugin name and validate every plugin section of ``loaded``."""
+    """Resolve every plugin name and validate every plugin section of ``loaded``.
+
+    An error located at a field of this dossier without a line (an unknown plugin name, say)
+    gets the field's line, so every message reads ``dossier.yaml:LINE: field: what``.
+    """
+    try:
+        return _resolve(loaded, registry)
+    except UserError as exc:
+        raise _with_line(exc, loaded) from None
+
+
+def _with_line(exc: UserError, loaded: LoadedDossier) -> UserError:
+    if exc.line is not None or not exc.field or exc.file is None or Path(exc.file) != loaded.path:
+        return exc
+    located = copy.copy(exc)
+    located.line = loaded.document.line_of(_loc(exc.field))
+    return located
+
+
+def _resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
     d = loaded.dossier
     doc = loaded.document
     ctx = RunContext(loaded=loaded, registry=registry)

@@ -22,7 +22,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal, Protocol
 
-from scipy import stats as _sps
+
+def _t_and_nct():
+    """scipy's Student and non-central t distributions, imported on first use (scipy.stats costs
+    half a second to import; ``validate`` and ``schema`` need none of it)."""
+    from scipy import stats
+
+    return stats.t, stats.nct
 
 # --------------------------------------------------------------------------------------
 # Summary statistics
@@ -145,7 +151,8 @@ def t_test(baseline: SampleSummary, candidate: SampleSummary, *, welch: bool = F
         p_value = 1.0 if difference == 0 else 0.0
     else:
         t_value = difference / se
-        p_value = float(2 * _sps.t.sf(abs(t_value), df))
+        student_t, _ = _t_and_nct()
+        p_value = float(2 * student_t.sf(abs(t_value), df))
     return TTestResult(
         test=WELCH_TEST_NAME if welch else STUDENT_TEST_NAME,
         difference_g=difference, standard_error_g=se, df=df,
@@ -187,7 +194,8 @@ def saving_vs_baseline(baseline: SampleSummary, candidate: SampleSummary, *,
     """
     _check_confidence(confidence)
     result = t_test(baseline, candidate, welch=welch)
-    half_width = float(_sps.t.ppf((1 + confidence) / 2, result.df)) * result.standard_error_g
+    student_t, _ = _t_and_nct()
+    half_width = float(student_t.ppf((1 + confidence) / 2, result.df)) * result.standard_error_g
     scale = 100.0 / baseline.mean_g
     return Saving(
         saving_pct=result.difference_g * scale,
@@ -258,9 +266,10 @@ def power_two_sample(n_per_group: int, difference_g: float, sd_g: float, *,
         return 1.0 if difference_g != 0 else alpha
     df = 2 * n_per_group - 2
     noncentrality = abs(difference_g) / (sd_g * math.sqrt(2 / n_per_group))
-    t_critical = float(_sps.t.ppf(1 - alpha / 2, df))
-    upper = float(_sps.nct.sf(t_critical, df, noncentrality))
-    lower = float(_sps.nct.cdf(-t_critical, df, noncentrality))
+    student_t, noncentral_t = _t_and_nct()
+    t_critical = float(student_t.ppf(1 - alpha / 2, df))
+    upper = float(noncentral_t.sf(t_critical, df, noncentrality))
+    lower = float(noncentral_t.cdf(-t_critical, df, noncentrality))
     return upper + lower
 
 

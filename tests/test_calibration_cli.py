@@ -14,10 +14,8 @@ from gsi_assess.errors import UserError
 
 
 @pytest.fixture
-def run(monkeypatch, capsys):
-    """Run the command line with the calibration subcommands (added here until they are wired in)."""
-    if "gsi_assess.calibration.cli" not in cli.EXTENSION_MODULES:
-        monkeypatch.setattr(cli, "EXTENSION_MODULES", cli.EXTENSION_MODULES + ("gsi_assess.calibration.cli",))
+def run(capsys):
+    """Run the command line; (exit code, stdout, stderr)."""
 
     def go(*argv):
         code = cli.main([str(a) for a in argv])

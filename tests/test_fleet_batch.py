@@ -266,8 +266,6 @@ def test_cli_batch_exit_codes(tmp_path, monkeypatch, capsys):
     import gsi_assess.cli as cli
     from gsi_assess.fleet import batch
 
-    if "gsi_assess.fleet.cli" not in cli.EXTENSION_MODULES:
-        monkeypatch.setattr(cli, "EXTENSION_MODULES", cli.EXTENSION_MODULES + ("gsi_assess.fleet.cli",))
     fleet = small_fleet(tmp_path / "in", 1, broken=True)
     real = batch.run_batch
 

@@ -118,8 +118,6 @@ def test_missing_path_and_empty_folder(tmp_path):
 def test_cli_bad_fleet_file_exits_2_and_writes_nothing(tmp_path, monkeypatch, capsys):
     import gsi_assess.cli as cli
 
-    if "gsi_assess.fleet.cli" not in cli.EXTENSION_MODULES:
-        monkeypatch.setattr(cli, "EXTENSION_MODULES", cli.EXTENSION_MODULES + ("gsi_assess.fleet.cli",))
     _dossiers(tmp_path / "d")
     fleet = _fleet(tmp_path, [{"dossier": "d/a.yaml", "registrations": -1}])
     out = tmp_path / "out"

@@ -119,8 +119,6 @@ def test_batch_runs_on_an_existing_cluster_through_scheduler(cluster, tmp_path, 
     from gsi_assess.fleet.manifest import read_manifest
     from gsi_assess.pipeline import run_assessment
 
-    if "gsi_assess.fleet.cli" not in cli.EXTENSION_MODULES:
-        monkeypatch.setattr(cli, "EXTENSION_MODULES", cli.EXTENSION_MODULES + ("gsi_assess.fleet.cli",))
     fleet = _fleet(tmp_path / "in", 2)
     out = tmp_path / "out"
     assert cli.main(["batch", str(fleet), "--scheduler", cluster, "-o", str(out)]) == 0

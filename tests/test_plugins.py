@@ -181,7 +181,7 @@ def test_registry_accepts_an_object_in_place_of_a_name():
 def test_plugins_command_lists_every_kind_with_distributions(capsys):
     assert main(["plugins"]) == 0
     out = capsys.readouterr().out
-    for heading in ("cycles", "vehicle-model backends", "vehicles", "shift strategys", "search strategys",
+    for heading in ("cycles", "vehicle-model backends", "vehicles", "shift strategies", "search strategies",
                     "report writers"):
         assert heading in out
     assert "berlingo" in out and "gsi-assess-berlingo" in out

@@ -17,9 +17,9 @@ FIXED = dt.datetime(2026, 1, 1, tzinfo=dt.timezone.utc)
 ATTACHMENTS = [("dossier.yaml", b"report_number: CLI-1\n", "The dossier")]
 
 
-def run(*argv: str) -> int:
+def run(*argv: str, rerun=None) -> int:
     parser = argparse.ArgumentParser(prog="gsi-assess")
-    cli.register_cli(parser.add_subparsers(dest="command", required=True))
+    cli.register_cli(parser.add_subparsers(dest="command", required=True), rerun=rerun)
     args = parser.parse_args(argv)
     return args.handler(args)
 
@@ -38,13 +38,6 @@ def report(tmp_path_factory, pki):
     path = d / "report.pdf"
     path.write_bytes(sign_pdf(pdf, signer, reason="test", location="here", signing_time=FIXED))
     return path
-
-
-@pytest.fixture(autouse=True)
-def no_rerun_callback():
-    cli.set_rerun_callback(None)
-    yield
-    cli.set_rerun_callback(None)
 
 
 def test_keygen_creates_a_test_pki(tmp_path, capsys):
@@ -77,9 +70,11 @@ def test_verify_tampered_report_exits_3_with_reason(report, pki, tmp_path, capsy
     assert "1 byte(s) follow the signed range" in out
 
 
-def test_verify_without_trust_root_exits_3(report, capsys):
-    assert run("verify", str(report)) == 3
-    assert "no trust root given" in capsys.readouterr().out
+def test_verify_without_trust_root_is_a_usage_error(report, capsys):
+    with pytest.raises(SystemExit) as exc:
+        run("verify", str(report))
+    assert exc.value.code == 2
+    assert "the following arguments are required: --trust" in capsys.readouterr().err
 
 
 def test_verify_missing_report_is_user_error(tmp_path, pki):
@@ -108,14 +103,13 @@ def test_verify_rerun_passes_embedded_files_to_callback(report, pki, capsys):
         seen.update(files)
         return True, "results identical (1 of 1 values)"
 
-    cli.set_rerun_callback(rerun)
-    assert run("verify", str(report), "--trust", str(pki.root_cert), "--rerun") == 0
+    assert run("verify", str(report), "--trust", str(pki.root_cert), "--rerun", rerun=rerun) == 0
     assert seen == {name: data for name, data, _ in ATTACHMENTS}
     assert "results identical" in capsys.readouterr().out
 
 
 def test_verify_rerun_with_different_results_exits_3(report, pki, capsys):
-    cli.set_rerun_callback(lambda files: (False, "CO2 saving 2.1 % now 2.3 %"))
-    assert run("verify", str(report), "--trust", str(pki.root_cert), "--rerun") == 3
+    different = lambda files: (False, "CO2 saving 2.1 % now 2.3 %")  # noqa: E731
+    assert run("verify", str(report), "--trust", str(pki.root_cert), "--rerun", rerun=different) == 3
     out = capsys.readouterr().out
     assert "results DIFFER" in out and "now 2.3 %" in out

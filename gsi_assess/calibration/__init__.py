@@ -15,24 +15,22 @@ The procedure, one module per step:
    format and writes the constant-speed fuel-consumption table;
 5. :mod:`~gsi_assess.calibration.dyno` is a virtual chassis dynamometer that generates
    recordings from a known engine, to test all of the above against a known truth.
+
+Names are imported on first use, so that the command line can register ``calibrate`` and
+``dyno`` without importing the fitting stack.
 """
 
-from .fit import Calibration, CalibratedModel, CalibrationRefused, FitSettings, GearFit, calibrate
-from .recording import RampTest, Recording, read_recording, read_recordings
-from .selection import SelectionSettings, TestSelection, select
+from __future__ import annotations
 
-__all__ = [
-    "CalibratedModel",
-    "Calibration",
-    "CalibrationRefused",
-    "FitSettings",
-    "GearFit",
-    "RampTest",
-    "Recording",
-    "SelectionSettings",
-    "TestSelection",
-    "calibrate",
-    "read_recording",
-    "read_recordings",
-    "select",
-]
+from gsi_assess.lazy import lazy_exports
+
+_EXPORTS = {
+    "CalibratedModel": "fit", "Calibration": "fit", "CalibrationRefused": "fit", "FitSettings": "fit",
+    "GearFit": "fit", "calibrate": "fit",
+    "RampTest": "recording", "Recording": "recording", "read_recording": "recording", "read_recordings": "recording",
+    "SelectionSettings": "selection", "TestSelection": "selection", "select": "selection",
+}
+
+__all__ = sorted(_EXPORTS)
+
+__getattr__ = lazy_exports(__name__, _EXPORTS)

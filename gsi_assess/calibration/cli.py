@@ -23,8 +23,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
-
 from ..errors import UserError
 from ..units import G_PER_KG, KMH_PER_M_S, RPM_PER_RAD_S
 
@@ -176,6 +174,8 @@ def cmd_dyno_simulate(args) -> int:
 
 
 def cmd_dyno_map(args) -> int:
+    import numpy as np
+
     from ..models.lookup import fuel_map_from_function, write_fuel_map, write_full_load
     from ..vehicle import FullLoadCurve
     from .truth import truth_engine_of

@@ -14,7 +14,7 @@ Names are imported on first use, so ``import gsi_assess.fleet`` does not import 
 
 from __future__ import annotations
 
-import importlib
+from gsi_assess.lazy import lazy_exports
 
 _EXPORTS = {
     "run_batch": "batch", "BatchOutcome": "batch", "DossierOutcome": "batch", "build_summary": "batch",
@@ -30,11 +30,4 @@ _EXPORTS = {
 
 __all__ = sorted(_EXPORTS)
 
-
-def __getattr__(name: str):
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_exports(__name__, _EXPORTS)

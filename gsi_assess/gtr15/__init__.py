@@ -9,36 +9,24 @@ Typical use::
     from gsi_assess.gtr15 import Gtr15Vehicle, Gtr15Settings, calculate_gears
     result = calculate_gears(vehicle, trace_kmh, phases=(589, 433, 455, 323))
     result.gears, result.average_gear
+
+Names are imported on first use, so the command line registers ``gtr15`` without numpy.
 """
 
-from .algorithm import (
-    Gtr15Result,
-    Gtr15Settings,
-    VehicleLimits,
-    calculate_gears,
-    limit_speed_by_available_power,
-    n95_high,
-    vehicle_limits,
-)
-from .annex1 import DOWNSCALE_WINDOWS, AppliedTrace, DownscaleWindow, apply_cycle_modifications, downscaling_factor
-from .cases import Gtr15Case, load_cases
-from .vehicle import Gtr15Vehicle, round_half_up
+from __future__ import annotations
 
-__all__ = [
-    "AppliedTrace",
-    "DOWNSCALE_WINDOWS",
-    "DownscaleWindow",
-    "Gtr15Case",
-    "Gtr15Result",
-    "Gtr15Settings",
-    "Gtr15Vehicle",
-    "VehicleLimits",
-    "apply_cycle_modifications",
-    "calculate_gears",
-    "downscaling_factor",
-    "limit_speed_by_available_power",
-    "load_cases",
-    "n95_high",
-    "round_half_up",
-    "vehicle_limits",
-]
+from gsi_assess.lazy import lazy_exports
+
+_EXPORTS = {
+    "Gtr15Result": "algorithm", "Gtr15Settings": "algorithm", "VehicleLimits": "algorithm",
+    "calculate_gears": "algorithm", "limit_speed_by_available_power": "algorithm", "n95_high": "algorithm",
+    "vehicle_limits": "algorithm",
+    "DOWNSCALE_WINDOWS": "annex1", "AppliedTrace": "annex1", "DownscaleWindow": "annex1",
+    "apply_cycle_modifications": "annex1", "downscaling_factor": "annex1",
+    "Gtr15Case": "cases", "load_cases": "cases",
+    "Gtr15Vehicle": "vehicle", "round_half_up": "vehicle",
+}
+
+__all__ = sorted(_EXPORTS)
+
+__getattr__ = lazy_exports(__name__, _EXPORTS)

@@ -14,9 +14,6 @@ from typing import TextIO
 
 from gsi_assess.errors import UserError
 
-from .algorithm import calculate_gears
-from .cases import CASE_FILES, load_cases
-
 __all__ = ["register_cli", "run"]
 
 
@@ -27,7 +24,7 @@ def register_cli(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser
         help="WLTP (GTR 15 Annex 2) gears of manual-gearbox vehicles for cases in the reference layout",
         description=(
             "Compute the UN GTR 15 Annex 2 gear for every second of each case in DIR, a directory "
-            f"in the reference 'matlab/src' layout ({', '.join(CASE_FILES)})."),
+            "in the reference 'matlab/src' layout."),
     )
     p.add_argument("--cases", required=True, type=Path, metavar="DIR",
                    help="directory holding case.txt, vehicle.txt, engine.txt, gearbox.txt, trace.txt, "
@@ -41,6 +38,9 @@ def register_cli(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser
 
 def run(args: argparse.Namespace, out: TextIO | None = None) -> int:
     """Run the ``gtr15`` subcommand; returns the exit code. Raises UserError for user errors."""
+    from .algorithm import calculate_gears
+    from .cases import load_cases
+
     out = out or sys.stdout
     numbers = getattr(args, "case_numbers", None)
     if numbers:

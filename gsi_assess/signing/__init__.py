@@ -12,7 +12,7 @@ Modules (each imports WeasyPrint / pyHanko only when used):
 
 from __future__ import annotations
 
-import importlib
+from gsi_assess.lazy import lazy_exports
 
 _EXPORTS = {
     "TestPki": "keys", "ReportSigner": "keys", "create_test_pki": "keys", "load_signer": "keys",
@@ -21,16 +21,9 @@ _EXPORTS = {
     "DEFAULT_SIGNATURE_BOX": "pdf", "DEFAULT_STAMP_TEXT": "pdf", "PdfRenderError": "pdf",
     "verify_pdf": "verify", "extract_attachments": "verify", "VerificationReport": "verify",
     "AttachmentCheck": "verify",
-    "register_cli": "cli", "set_rerun_callback": "cli",
+    "register_cli": "cli",
 }
 
 __all__ = sorted(_EXPORTS)
 
-
-def __getattr__(name: str):
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_exports(__name__, _EXPORTS)

@@ -6,9 +6,9 @@ errors are raised as :class:`gsi_assess.errors.UserError`.
 
 ``verify`` exits with 0 only when every check holds, and with
 :data:`EXIT_VERIFICATION_FAILED` (3) otherwise, listing the reasons.
-``verify --rerun`` additionally hands the embedded files to the callback set
-with :func:`set_rerun_callback`, which re-runs the assessment and says whether
-the results are identical.
+``verify --rerun`` additionally hands the embedded files to the ``rerun``
+callback given to :func:`register_cli`, which re-runs the assessment and says
+whether the results are identical (signing itself knows nothing of assessments).
 """
 
 from __future__ import annotations
@@ -25,7 +25,6 @@ __all__ = [
     "EXIT_VERIFICATION_FAILED",
     "RerunCallback",
     "register_cli",
-    "set_rerun_callback",
 ]
 
 EXIT_OK = 0
@@ -36,19 +35,11 @@ RerunCallback = Callable[[dict[str, bytes]], tuple[bool, str]]
 embedded files (name -> bytes, manifest excluded) and compare with the results
 recorded in them.  ``message`` is one or a few lines for the user."""
 
-_rerun_callback: RerunCallback | None = None
 
-
-def set_rerun_callback(fn: RerunCallback | None) -> None:
-    """Install (or, with ``None``, remove) the function behind ``verify --rerun``."""
-    global _rerun_callback
-    if fn is not None and not callable(fn):
+def register_cli(subparsers, *, rerun: RerunCallback | None = None) -> None:
+    """Add the ``keygen`` and ``verify`` subcommands to ``subparsers``; ``rerun`` is behind ``verify --rerun``."""
+    if rerun is not None and not callable(rerun):
         raise TypeError("the re-run callback must be callable")
-    _rerun_callback = fn
-
-
-def register_cli(subparsers) -> None:
-    """Add the ``keygen`` and ``verify`` subcommands to ``subparsers``."""
     p = subparsers.add_parser(
         "keygen",
         help="create a TEST root CA and signing key to try signed reports",
@@ -72,12 +63,13 @@ def register_cli(subparsers) -> None:
             "embedded manifest.  Exit status 0 only if all of this holds, 3 if not."),
     )
     p.add_argument("report", metavar="REPORT.pdf", type=Path)
-    p.add_argument("--trust", metavar="ROOT.pem", type=Path, action="append", default=[],
-                   help="trust-root certificate (PEM or DER); may be repeated")
+    p.add_argument("--trust", metavar="ROOT.pem", type=Path, action="append", required=True,
+                   help="trust-root certificate (PEM or DER) the signer must chain to; required (a signature "
+                        "proves nothing without a root you trust); may be repeated")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--rerun", action="store_true",
                    help="also re-run the assessment from the embedded inputs and compare results")
-    p.set_defaults(handler=cmd_verify)
+    p.set_defaults(handler=cmd_verify, rerun_callback=rerun)
 
 
 def cmd_keygen(args: argparse.Namespace) -> int:
@@ -101,15 +93,16 @@ def cmd_verify(args: argparse.Namespace) -> int:
     report = verify_pdf(args.report, trust_roots=args.trust)
 
     rerun: dict | None = None
+    callback = getattr(args, "rerun_callback", None)
     if args.rerun:
-        rerun = {"requested": True, "available": _rerun_callback is not None, "ok": None,
+        rerun = {"requested": True, "available": callback is not None, "ok": None,
                  "message": ""}
-        if _rerun_callback is None:
+        if callback is None:
             rerun["message"] = "re-running is not available in this installation"
         elif not report.ok:
             rerun["message"] = "skipped: the report did not verify, its inputs are not trustworthy"
         else:
-            identical, message = _rerun_callback(extract_attachments(args.report))
+            identical, message = callback(extract_attachments(args.report))
             rerun["ok"] = bool(identical)
             rerun["message"] = message
 
