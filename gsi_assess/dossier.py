@@ -255,6 +255,18 @@ class Constraints(Strict):
                                                                   "allowed under traction [N·m].")
 
 
+class ValiditySettings(Strict):
+    """How the assessment treats its own limits: fuel computed outside the model's data, a poorly validated model."""
+
+    outside_domain: Literal["refuse", "warn"] = Field("refuse", description="A schedule computing more than "
+                                                      "outside_domain_limit_pct of its fuel outside the model's "
+                                                      "validity domain: 'refuse' the run (exit 2) or 'warn' (the "
+                                                      "share on the report's cover).")
+    outside_domain_limit_pct: float = Field(1.0, ge=0, le=100, description="Largest share of a schedule's fuel on a "
+                                                                           "cycle that may be computed outside the "
+                                                                           "model's validity domain [%] (default 1).")
+
+
 class StatisticsSection(Strict):
     confidence: float = Field(0.95, gt=0.5, lt=1.0, description="Confidence level for significance and "
                                                                 "confidence intervals [-] (default 0.95).")
@@ -330,6 +342,8 @@ class Dossier(Strict):
                                                         "below): individual tests and/or published summaries.")
     statistics: StatisticsSection = Field(default_factory=StatisticsSection,
                                           description="How measured tests are compared.")
+    validity: ValiditySettings = Field(default_factory=ValiditySettings,
+                                       description="How fuel computed outside the model's data is treated.")
     outputs: Outputs = Field(default_factory=Outputs, description="What to write.")
     uncertainty: UncertaintySection = Field(default_factory=UncertaintySection,
                                             description="Intervals on the modelled results (on by default).")

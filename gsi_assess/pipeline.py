@@ -27,6 +27,7 @@ from .context import RunContext
 from .dossier import LoadedDossier, VehicleSection, _loc, load_dossier
 from .errors import UserError
 from .models.base import COLD_START_LIMITATION, cold_start_model
+from .models.validity import validity_domain
 from .plugins import Registry, build_registry
 from .results import (
     AssessmentResult,
@@ -39,12 +40,14 @@ from .results import (
     Shifts,
     TorqueReserve,
     UpshiftSpeeds,
+    ValiditySummary,
 )
 from .shifting import upshift_speeds_kmh
 from .simulate import evaluate, gear_fields, shift_events, trace
 from .uncertainty.assess import assess_uncertainty
 from .units import G_PER_KG, M_PER_KM, rad_s_to_rpm
 from .validation import validate
+from .validity import check_vehicle_full_load, domain_shares, judge_shares, unknown_domain_warning
 
 DEPENDENCIES = ("numpy", "scipy", "pandas", "pydantic", "pluggy", "PyYAML", "Jinja2", "matplotlib", "weasyprint",
                 "pyHanko", "pymoo", "dask", "distributed", "pyarrow")
@@ -73,6 +76,10 @@ class Plan:
     measurements: Any = None
     """Validated measurements section, if any."""
     measurements_cycle: str | None = None
+    model_domain: Any = None
+    """The model's validity domain (:mod:`gsi_assess.models.validity`)."""
+    warnings: list = field(default_factory=list)
+    """:class:`~gsi_assess.results.ResultWarning` found while resolving."""
 
 
 @dataclass
@@ -128,6 +135,7 @@ def _resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
         if model_data is None:
             raise ctx.error("an inline vehicle needs a `model` section", field="vehicle",
                             hint="add `model:` with a backend and its coefficients")
+    check_vehicle_full_load(loaded, ctx, vehicle_section)
     vehicle = vehicle_section.to_vehicle()
     ctx.vehicle = vehicle
     ctx.vehicle_section = vehicle_section
@@ -140,7 +148,8 @@ def _resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
     model = backend.build(params, vehicle, ctx.at("model"))
 
     plan = Plan(loaded=loaded, registry=registry, context=ctx, vehicle_section=vehicle_section,
-                vehicle_origin=origin, vehicle=vehicle, model=model, model_backend=backend_name)
+                vehicle_origin=origin, vehicle=vehicle, model=model, model_backend=backend_name,
+                model_domain=validity_domain(model))
     _refuse_cold_start_without_a_model(plan)
 
     schedule_names = [sel.name for sel in d.schedules]
@@ -332,6 +341,8 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
         by_phase = np.stack([cold_rates[:, fields.phase_index == j].sum(axis=1) * fields.dt_s
                              for j in range(len(cycle.phases))], axis=1)
         batch = dataclasses.replace(batch, fuel_kg_by_phase=by_phase)
+    cols = np.arange(fields.intervals)[None, :]
+    shares = domain_shares(fields, gears, cold_rates if cold_rates is not None else fields.fuel_rate_kg_s[gears, cols])
     phases = cycle.phases
     distance_km = [cycle.phase_distance_m(p) / M_PER_KM for p in phases]
     total_km = cycle.distance_m / M_PER_KM
@@ -398,6 +409,7 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
             feasible=infeasible_total == 0,
             meets_constraints=not violations,
             constraint_violations=violations,
+            validity=shares[k],
         )
     summary = cycle.summary()
     cycle_result = CycleResult(
@@ -527,8 +539,14 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
     search_results, extra, bounds = run_searches(plan, prepared)
     cycles: dict[str, CycleResult] = {}
     artefacts: dict[str, dict] = {}
+    warnings = list(plan.warnings)
+    where_of = _schedule_fields(plan)
     for key in keys:
         cycles[key], artefacts[key] = run_cycle(plan, prepared[key], extra, bounds.get(key))
+        warnings.extend(judge_shares(plan, key, cycles[key], where_of))
+    unknown = unknown_domain_warning(plan, cycles)
+    if unknown is not None:
+        warnings.append(unknown)
     gsi, rule = _choose_gsi_schedule(plan, cycles)
     measured, validation = assess_measured(plan, cycles, extra)
     uncertainty, _ = assess_uncertainty(plan, cycles, artefacts)
@@ -581,8 +599,31 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         uncertainty=uncertainty,
         plugins=used,
         environment=_environment(),
+        validity=_validity_summary(plan, cycles),
+        warnings=warnings,
     )
     return result, artefacts
+
+
+def _schedule_fields(plan: Plan) -> dict[str, str]:
+    """Dossier field path of every schedule name: its ``schedules`` entry, or the search that proposes it."""
+    out = {sel.name: f"schedules[{k}]" for k, (sel, _, _) in enumerate(plan.schedules)}
+    for _, params, where, _ in plan.searches:
+        chosen = getattr(params, "chosen_name", None)
+        if chosen:
+            out.setdefault(chosen, where)
+    return out
+
+
+def _validity_summary(plan: Plan, cycles: dict[str, CycleResult]) -> ValiditySummary:
+    settings = plan.loaded.dossier.validity
+    shares = [(s.validity.fuel_pct, f"{s.name} on {key}") for key, c in cycles.items() for s in c.schedules.values()
+              if s.validity is not None]
+    worst = max(shares, default=None, key=lambda x: x[0])
+    return ValiditySummary(domain=plan.model_domain.describe(), outside_domain=settings.outside_domain,
+                           limit_pct=settings.outside_domain_limit_pct,
+                           largest_fuel_pct=None if worst is None else worst[0],
+                           largest=None if worst is None or worst[0] == 0 else worst[1])
 
 
 def _model_description(model) -> dict:

@@ -53,6 +53,52 @@ class UpshiftSpeeds(Out):
     max_kmh: float = Field(description="Highest road speed at an upshift into this gear [km/h].")
 
 
+class GearDomainShare(Out):
+    time_s: float = Field(description="Time in this gear computed outside the model's validity domain [s].")
+    time_pct: float = Field(description="The same as a share of the cycle's duration [%].")
+    fuel_g: float = Field(description="Fuel computed outside the domain in this gear [g].")
+    fuel_pct: float = Field(description="The same as a share of the schedule's fuel on the cycle [%].")
+
+
+class DomainShare(Out):
+    """How much of a schedule's run the model computed outside its validity domain."""
+
+    known: bool = Field(description="False when the schedule drives (under traction) in a gear whose domain is "
+                                    "unknown; the shares then cover the other gears only.")
+    time_pct: float = Field(description="Share of the cycle's time computed outside the domain [%].")
+    fuel_pct: float = Field(description="Share of the schedule's fuel computed outside the domain [%].")
+    by_gear: dict[str, GearDomainShare] = Field(description="The same per gear (only gears with a share).")
+    unknown_gears: list[int] = Field(default_factory=list, description="Gears driven under traction whose domain "
+                                                                       "is unknown.")
+    unknown_fuel_pct: float = Field(0.0, description="Share of the schedule's fuel computed in those gears [%].")
+
+
+class ResultWarning(Out):
+    """A caveat the assessment found: an implausible input, a model used outside its data, a weak baseline."""
+
+    code: str = Field(description="Stable identifier of the check (README: 'What the checks look at').")
+    field: str = Field(description="Where: the input's field path (e.g. vehicle.road_load.f2_N_per_kmh2, "
+                                   "model.file) or the path of the result concerned.")
+    file: str | None = Field(None, description="File the field is in, when it is not the dossier.")
+    line: int | None = Field(None, description="Line in that file, when known.")
+    message: str = Field(description="What was found, in one sentence, with the figure.")
+    value: float | None = Field(None, description="The figure, in `unit`.")
+    unit: str = Field("", description="Unit of `value` and `expected`.")
+    expected: list[float] | None = Field(None, description="Plausible (or permitted) range [low, high] of the "
+                                                           "figure, in `unit`.")
+    basis: str = Field("", description="The physics or source the check rests on.")
+
+
+class ValiditySummary(Out):
+    domain: dict = Field(description="The model's validity domain as its backend declares it: kind (grid, data, "
+                                     "declared, unknown), criterion and extents.")
+    outside_domain: str = Field(description="The dossier's policy above the limit: refuse or warn.")
+    limit_pct: float = Field(description="Largest share of a schedule's fuel allowed outside the domain [%].")
+    largest_fuel_pct: float | None = Field(description="Largest share of any reported schedule's fuel computed "
+                                                       "outside the domain, over every cycle [%].")
+    largest: str | None = Field(description="Where that share occurs: 'schedule on cycle', or None if nowhere.")
+
+
 class ScheduleResult(Out):
     name: str = Field(description="Schedule name from the dossier.")
     strategy: str = Field(description="Shift strategy that produced it.")
@@ -83,6 +129,8 @@ class ScheduleResult(Out):
                                                                       "their budget (None where the model has no "
                                                                       "calibration data: see AssessmentResult."
                                                                       "uncertainty).")
+    validity: DomainShare | None = Field(None, description="Time and fuel computed outside the model's validity "
+                                                           "domain.")
 
 
 class PhaseInfo(Out):
@@ -178,3 +226,8 @@ class AssessmentResult(Out):
                                                                      "cover and how they were computed.")
     plugins: list[PluginUse] = Field(description="Plugins that supplied what this assessment used.")
     environment: dict[str, str] = Field(description="Versions of Python and the main dependencies.")
+    validity: ValiditySummary | None = Field(None, description="The model's validity domain and the largest share "
+                                                               "of fuel computed outside it.")
+    warnings: list[ResultWarning] = Field(default_factory=list, description="Caveats found by the checks, in the "
+                                                                            "order found; also on the report's "
+                                                                            "cover.")

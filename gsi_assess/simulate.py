@@ -19,6 +19,7 @@ import numpy as np
 
 from .cycle import STANDSTILL_M_S, DriveCycle
 from .models.base import VehicleModel
+from .models.validity import validity_domain
 from .vehicle import Vehicle
 
 BATCH_SIZE = 256
@@ -60,6 +61,11 @@ class GearFields:
     """True where the wheels must deliver positive force (intervals,)."""
     standstill: np.ndarray
     """True where the vehicle stands still (intervals,)."""
+    outside_domain: np.ndarray | None = None
+    """True where the fuel rate in a gear is computed outside the model's validity domain: traction samples the
+    gear can drive (infeasible ones are counted as such); row 0 False. None when not computed."""
+    domain_known: np.ndarray | None = None
+    """Per gear (row 0 = no gear: True), whether the model's validity domain is known there."""
 
     @property
     def gear_count(self) -> int:
@@ -96,6 +102,10 @@ def gear_fields(cycle: DriveCycle, vehicle: Vehicle, model: VehicleModel) -> Gea
     high = np.zeros((gears + 1, n), dtype=bool)
     over = np.zeros((gears + 1, n), dtype=bool)
 
+    domain = validity_domain(model)
+    outside = np.zeros((gears + 1, n), dtype=bool)
+    known = np.ones(gears + 1, dtype=bool)
+
     fuel[0] = idle_rate
     omega[0] = vehicle.idle_speed_rad_s
     geared[0] = vehicle.idle_speed_rad_s
@@ -119,7 +129,10 @@ def gear_fields(cycle: DriveCycle, vehicle: Vehicle, model: VehicleModel) -> Gea
         # The fuel map is in road speed; a slipping clutch means the engine runs
         # at the road speed that would give its actual engine speed.
         speed_equiv = omega_g / k
-        traction_rate = np.maximum(model.fuel_rate_kg_s(g, speed_equiv, np.where(traction, force, 0.0)), idle_rate)
+        model_force = np.where(traction, force, 0.0)
+        traction_rate = np.maximum(model.fuel_rate_kg_s(g, speed_equiv, model_force), idle_rate)
+        # Judged at the very point the model is asked about (clutch slip included).
+        beyond = domain.outside(g, speed_equiv, model_force)
         overrun_rate = np.where(omega_g >= vehicle.cutoff_speed_rad_s, 0.0, idle_rate)
         fuel[g] = np.where(traction, traction_rate, np.where(standstill, idle_rate, overrun_rate))
         omega[g] = omega_g
@@ -129,13 +142,18 @@ def gear_fields(cycle: DriveCycle, vehicle: Vehicle, model: VehicleModel) -> Gea
         low[g] = lugging if g > 1 else False
         high[g] = traction & (torque_g > full)
         over[g] = ~standstill & (omega_g > vehicle.max_speed_rad_s + 1e-9)
+        if beyond is None:
+            known[g] = False
+        else:
+            # A sample the gear cannot drive is counted as infeasible, not a second time here.
+            outside[g] = traction & beyond & ~(low[g] | high[g] | over[g])
 
     return GearFields(
         cycle=cycle, vehicle=vehicle, dt_s=cycle.dt_s, speed_m_s=speed, force_n=force,
         phase_index=cycle.interval_phase_index(), fuel_rate_kg_s=fuel, engine_speed_rad_s=omega,
         geared_speed_rad_s=geared,
         torque_nm=torque, reserve_nm=reserve, below_min_speed=low, above_full_load=high,
-        over_speed=over, traction=traction, standstill=standstill,
+        over_speed=over, traction=traction, standstill=standstill, outside_domain=outside, domain_known=known,
     )
 
 

@@ -218,7 +218,7 @@ def test_model_file_is_the_quadratic_backends_format(cal_2to4, berlingo, nedc, t
     vehicle, _ = berlingo
     path = save_model(tmp_path / "model.yaml", cal_2to4)
     doc = yaml.safe_load(path.read_text(encoding="utf-8"))
-    assert set(doc) == {"source", "idle_fuel_g_s", "surfaces", "calibration"}
+    assert set(doc) == {"source", "idle_fuel_g_s", "surfaces", "validity", "calibration"}
     doc.pop("calibration")  # the diagnostics block (see the next test)
     surfaces = QuadraticSurfaces.model_validate(doc)
     model = build_quadratic(QuadraticParams(idle_fuel_g_s=surfaces.idle_fuel_g_s, surfaces=surfaces.surfaces),

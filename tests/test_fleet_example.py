@@ -80,6 +80,17 @@ def test_rescaled_surfaces_equal_a_refit_of_the_engine(make_fleet):
             assert got[key] == pytest.approx(want[key], rel=1e-6, abs=1e-15), key
 
 
+def test_rescaled_validity_ranges_equal_the_generators_fit_region_of_the_variant(make_fleet):
+    from gsi_assess_berlingo import generate
+    base = make_fleet.base_sections()
+    variant = {"id": "t", "mass_delta_kg": 40.0, "tyre_factor": 1.0, "aero_factor": 1.0,
+               "final_drive_teeth": (77, 17)}
+    vehicle, model = make_fleet.variant_sections(base, variant)
+    for got, want in zip(model["validity"]["gears"], generate.fit_region(vehicle)["gears"]):
+        assert got["speed_kmh"] == pytest.approx(want["speed_kmh"], rel=1e-9)
+        assert got["force_N"] == pytest.approx(want["force_N"], rel=1e-9)
+
+
 def test_rescaling_keeps_the_engine_operating_point(make_fleet):
     """Same engine speed and torque → same fuel rate, whatever the final drive."""
     surfaces = make_fleet.base_sections()["model"]["surfaces"]

@@ -147,7 +147,17 @@ def variant_sections(base: dict, variant: dict) -> tuple[dict, dict]:
                          for surface in scale_surfaces(model["surfaces"], s)]
     model["source"] = (f"{model.get('source', '')}; re-expressed for final drive {teeth_ring}/{teeth_pinion} "
                        f"(f(s·v, F/s), s = {s:.6f}) by examples/fleet/make_fleet.py")
+    if model.get("validity"):
+        model["validity"] = scale_validity(model["validity"], s)
     return vehicle, model
+
+
+def scale_validity(validity: dict, s: float) -> dict:
+    """The declared validity ranges re-expressed like the surfaces: the engine point of (v, F) in the new
+    vehicle is that of (s·v, F/s) in the base one, so a range of speeds divides by s and of forces multiplies."""
+    gears = [{"gear": g["gear"], "speed_kmh": [_round(v / s) for v in g["speed_kmh"]],
+              "force_N": [_round(f * s) for f in g["force_N"]]} for g in validity["gears"]]
+    return {"source": f"{validity.get('source', '')}; re-expressed for the final drive", "gears": gears}
 
 
 def variant_label(variant: dict, vehicle: dict) -> str:

@@ -55,12 +55,22 @@ class LookupParams(BaseModel):
 
 
 def build_lookup(params: LookupParams, vehicle, context):
-    from gsi_assess.models.lookup import LookupModel, read_fuel_map, read_full_load  # scipy: only when used
+    from gsi_assess.models.lookup import (  # scipy: only when used
+        LookupModel,
+        check_map_covers,
+        read_fuel_map,
+        read_full_load,
+    )
+    from gsi_assess.units import RPM_PER_RAD_S
 
-    fuel_map = read_fuel_map(context.resolve_path(params.file, field="model.file"))
+    map_path = context.resolve_path(params.file, field="model.file")
+    fuel_map = read_fuel_map(map_path)
+    check_map_covers(fuel_map, vehicle, idle_from_map=params.idle_fuel_g_s is None, source=str(map_path))
     full_load = None
     if params.full_load_file:
-        full_load = read_full_load(context.resolve_path(params.full_load_file, field="model.full_load_file"))
+        span = (vehicle.min_drive_speed_rad_s * RPM_PER_RAD_S, vehicle.max_speed_rad_s * RPM_PER_RAD_S)
+        full_load = read_full_load(context.resolve_path(params.full_load_file, field="model.full_load_file"),
+                                   span_rpm=span)
     idle = None if params.idle_fuel_g_s is None else params.idle_fuel_g_s / G_PER_KG
     source = params.source or (fuel_map.provenance[0] if fuel_map.provenance else f"fuel map {params.file}")
     return LookupModel.for_vehicle(fuel_map, vehicle, idle_fuel_rate_kg_s=idle, full_load=full_load, source=source,

@@ -8,6 +8,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from gsi_assess import hookimpl
 from gsi_assess.models.quadratic import QuadraticModel, coefficients_to_si
+from gsi_assess.models.validity import ValiditySection, surface_domain
 from gsi_assess.specs import ModelBackendSpec
 from gsi_assess.units import G_PER_KG
 from gsi_assess.validation import validate
@@ -32,6 +33,8 @@ class QuadraticSurfaces(BaseModel):
     source: str = Field("", description="Where the coefficients come from.")
     calibration: dict | None = Field(None, description="Diagnostics of the calibration that produced the surfaces "
                                                        "(gsi-assess calibrate); informative, not used by the model.")
+    validity: ValiditySection | None = Field(None, description="Where the surfaces hold, per gear (written by "
+                                                               "gsi-assess calibrate from the recordings).")
 
     @model_validator(mode="after")
     def _unique(self):
@@ -54,12 +57,17 @@ class QuadraticParams(BaseModel):
     idle_fuel_g_s: float | None = Field(None, gt=0, description="Fuel rate at idle [g/s].")
     surfaces: list[Surface] | None = Field(None, description="One surface per gear.")
     source: str = Field("", description="Where the coefficients come from.")
+    validity: ValiditySection | None = Field(None, description="Where inline coefficients hold: per gear the road "
+                                                               "speed and tractive force they were fitted to; "
+                                                               "without it the validity domain is unknown.")
 
     @model_validator(mode="after")
     def _one_source(self):
         inline = self.surfaces is not None or self.idle_fuel_g_s is not None
         if self.file and inline:
             raise ValueError("give either `file` or inline `idle_fuel_g_s` and `surfaces`, not both")
+        if self.file and self.validity is not None:
+            raise ValueError("`validity` goes with inline coefficients; a model file carries its own")
         if not self.file and (self.surfaces is None or self.idle_fuel_g_s is None):
             raise ValueError("give `idle_fuel_g_s` and `surfaces` inline, or a `file` holding them")
         return self
@@ -71,8 +79,10 @@ def build_quadratic(params: QuadraticParams, vehicle, context) -> QuadraticModel
         doc = read_yaml(path, what="model coefficient file")
         data = validate(QuadraticSurfaces, doc.data, doc=doc)
         surfaces, idle, source, field = data.surfaces, data.idle_fuel_g_s, data.source or str(params.file), "surfaces"
+        validity, unknown = data.validity, f"the model file {params.file} declares no validity range"
     else:
         surfaces, idle, source, field = params.surfaces, params.idle_fuel_g_s, params.source, "model.surfaces"
+        validity, unknown = params.validity, "the coefficients declare no validity range (model.validity)"
     by_gear = {s.gear: s for s in surfaces}
     missing = [g for g in range(1, vehicle.gear_count + 1) if g not in by_gear]
     if missing:
@@ -84,7 +94,8 @@ def build_quadratic(params: QuadraticParams, vehicle, context) -> QuadraticModel
         raise context.error(f"fuel surface for gear {extra[0]}, but the vehicle has {vehicle.gear_count} gears",
                             field=field)
     coefficients = {g: coefficients_to_si(s.model_dump()) for g, s in by_gear.items()}
-    return QuadraticModel(coefficients_si=coefficients, idle_fuel_rate_kg_s=idle / G_PER_KG, source=source)
+    return QuadraticModel(coefficients_si=coefficients, idle_fuel_rate_kg_s=idle / G_PER_KG, source=source,
+                          validity_domain=surface_domain(validity, default_reason=unknown))
 
 
 @hookimpl

@@ -2,8 +2,9 @@
 
 The model file is what the ``quadratic`` backend reads with ``model: {backend: quadratic,
 file: ...}``: ``source``, ``idle_fuel_g_s`` and ``surfaces`` (coefficients in g/s with v in
-km/h and F in N), plus a ``calibration`` block holding the diagnostics (informative; the
-backend does not use it).
+km/h and F in N), a ``validity`` block (per gear, the region of road speed × tractive force its
+fit points cover, by leverage: :mod:`gsi_assess.models.validity`), and a ``calibration`` block
+holding the diagnostics (informative; the backend does not use it).
 
 The constant-speed table is fuel consumption [kg/h] at steady road speeds in every gear, at
 v = 2.5, 7.5, 12.5 … km/h: the table the EU gear-shift-indicator procedure asks manufacturers
@@ -26,7 +27,8 @@ MODEL_FILE_HEADER = """\
 # Calibrated vehicle model written by `gsi-assess calibrate` (gsi_assess/calibration).
 # Read it with  model: {backend: quadratic, file: THIS_FILE}  in a dossier.
 # Fuel rate [g/s] = c0 + c_v v + c_f F + c_vv v^2 + c_vf v F + c_ff F^2, v road speed [km/h],
-# F tractive force at the wheels [N], one surface per gear. `calibration` holds the diagnostics.
+# F tractive force at the wheels [N], one surface per gear. `validity` is where each surface holds
+# (the region of its fit points, by leverage); `calibration` holds the diagnostics.
 """
 
 EU_TABLE_FIRST_KMH = 2.5
@@ -43,6 +45,7 @@ def model_document(calibration, source: str | None = None) -> dict:
         "source": source or calibration.describe_source(),
         "idle_fuel_g_s": float(f"{calibration.idle_fuel_kg_s * G_PER_KG:.10g}"),
         "surfaces": surfaces,
+        "validity": calibration.validity_document(),
         "calibration": calibration.diagnostics(),
     }
 

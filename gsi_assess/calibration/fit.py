@@ -29,6 +29,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from ..errors import UserError
 from ..models.quadratic import QuadraticModel, coefficients_from_si, design_matrix
+from ..models.validity import LeverageRegion, ValiditySection, surface_domain, validity_document
 from ..units import G_PER_KG, KMH_PER_M_S, RPM_PER_RAD_S
 from .recording import RampTest, check_against_vehicle
 from .selection import DROP_REASONS, FALLING, RISING, SelectionSettings, TestSelection, averaged_points, \
@@ -40,6 +41,9 @@ EXTRAPOLATION_ASSUMPTION = (
     "carried into that gear's road speed and tractive force through the gear ratios and fitted there; the "
     "surface is valid over the engine-speed range those data cover."
 )
+
+VALIDITY_SOURCE = ("the points each surface was fitted to (mapped gears: its ramp recordings; extrapolated gears: "
+                   "the mapped gears' points carried through engine speed × net torque)")
 
 FULL_LOAD_MERGE_RPM = 25.0
 """Full-load points from different tests closer than this in engine speed are averaged [rpm]."""
@@ -149,10 +153,17 @@ class Calibration:
             text += f", gears {', '.join(map(str, self.extrapolated_gears))} extrapolated through engine speed × net torque"
         return text
 
+    def validity_document(self) -> dict:
+        """The surfaces' validity domain in model-file form: per gear, the fit points' region (by leverage)."""
+        regions = {g: LeverageRegion.of_points(f.point_speed_m_s, f.point_force_n) for g, f in self.gears.items()}
+        return validity_document(regions, VALIDITY_SOURCE)
+
     def model(self, source: str | None = None) -> "CalibratedModel":
-        """The calibrated model (a :class:`~gsi_assess.models.quadratic.QuadraticModel`)."""
+        """The calibrated model (a :class:`~gsi_assess.models.quadratic.QuadraticModel`); its validity domain is
+        read from :meth:`validity_document`, exactly as from a model file written by ``gsi-assess calibrate``."""
+        domain = surface_domain(ValiditySection.model_validate(self.validity_document()), default_reason="")
         return CalibratedModel(coefficients_si=self.coefficients_si, idle_fuel_rate_kg_s=self.idle_fuel_kg_s,
-                               source=source or self.describe_source(), calibration=self)
+                               source=source or self.describe_source(), validity_domain=domain, calibration=self)
 
     def diagnostics(self) -> dict:
         """JSON-ready diagnostics: settings, data used, per-gear fit quality, full-load curve."""

@@ -39,6 +39,7 @@ from ..inputfiles import read_bytes
 from ..units import G_PER_KG, RPM_PER_RAD_S
 from ..vehicle import FullLoadCurve
 from .base import road_to_engine
+from .validity import MapDomain
 
 MAP_COLUMNS = ("speed_rpm", "torque_Nm", "fuel_g_s")
 FULL_LOAD_COLUMNS = ("speed_rpm", "torque_Nm")
@@ -56,6 +57,8 @@ class FuelMap:
     """Fuel rate [kg/s], shape (speeds, torques)."""
     provenance: tuple[str, ...] = ()
     """The file's ``#`` lines."""
+    cell_lines: np.ndarray | None = None
+    """Line of the file each grid point was read from, shape (speeds, torques); None for a map not read."""
 
     def interpolator(self) -> RegularGridInterpolator:
         return RegularGridInterpolator((self.speed_rad_s, self.torque_nm), self.fuel_kg_s, method="linear",
@@ -151,12 +154,14 @@ def read_fuel_map(path: str | Path) -> FuelMap:
         raise UserError(f"the grid needs at least 2 engine speeds and 2 torques, got {len(speeds)} × {len(torques)}",
                         file=source, line=lines[0])
     grid = np.full((len(speeds), len(torques)), np.nan)
+    cell_lines = np.zeros((len(speeds), len(torques)), dtype=int)
     i_s = np.searchsorted(speeds, rpm)
     i_t = np.searchsorted(torques, torque)
     for k in range(len(rpm)):
         if np.isfinite(grid[i_s[k], i_t[k]]):
             raise UserError(f"grid point {rpm[k]:g} rpm, {torque[k]:g} N·m appears twice", file=source, line=lines[k])
         grid[i_s[k], i_t[k]] = fuel[k]
+        cell_lines[i_s[k], i_t[k]] = lines[k]
     holes = np.argwhere(np.isnan(grid))
     if len(holes):
         a, b = holes[0]
@@ -164,7 +169,37 @@ def read_fuel_map(path: str | Path) -> FuelMap:
                         f"point(s) missing)", file=source,
                         hint="give every combination of the speeds and torques used, once")
     return FuelMap(speed_rad_s=speeds / RPM_PER_RAD_S, torque_nm=torques, fuel_kg_s=grid / G_PER_KG,
-                   provenance=tuple(comments))
+                   provenance=tuple(comments), cell_lines=cell_lines)
+
+
+def check_map_covers(fuel_map: FuelMap, vehicle, *, idle_from_map: bool, source: str) -> None:
+    """Refuse a map that does not reach the lowest engine point the simulation reads it at.
+
+    With the idle fuelling taken from the map (no ``idle_fuel_g_s``), that is idle: idle speed at zero
+    torque. Otherwise it is the minimum drive speed, where a slipping clutch holds the engine when moving
+    off. Below the grid the map would be extrapolated linearly, silently: a map starting at 1500 rpm reads
+    the idle fuelling of a typical diesel some 30 % low.
+    """
+    lowest_rpm = float(fuel_map.speed_rad_s[0] * RPM_PER_RAD_S)
+    line = None if fuel_map.cell_lines is None else int(fuel_map.cell_lines[0].min())
+    if idle_from_map:
+        need_rpm, what = vehicle.idle_speed_rad_s * RPM_PER_RAD_S, "idle speed"
+        hint = (f"add grid points down to {need_rpm:g} rpm, or give idle_fuel_g_s (the map then need only start at "
+                f"the minimum drive speed {vehicle.min_drive_speed_rad_s * RPM_PER_RAD_S:g} rpm)")
+    else:
+        need_rpm, what = vehicle.min_drive_speed_rad_s * RPM_PER_RAD_S, "minimum drive speed"
+        hint = f"add grid points down to {need_rpm:g} rpm"
+    if lowest_rpm > need_rpm * (1 + 1e-9):
+        looks = (f"; speed_rpm looks like rad/s (×{RPM_PER_RAD_S:.4g} gives rpm)"
+                 if fuel_map.speed_rad_s[-1] * RPM_PER_RAD_S < vehicle.idle_speed_rad_s * RPM_PER_RAD_S else "")
+        raise UserError(f"the fuel map does not cover the {what} {need_rpm:g} rpm: its grid starts at "
+                        f"{lowest_rpm:g} rpm, so {need_rpm:g}–{lowest_rpm:g} rpm would be extrapolated{looks}",
+                        file=source, line=line, field="speed_rpm", hint=hint)
+    if idle_from_map and fuel_map.torque_nm[0] > 1e-9:
+        t_line = None if fuel_map.cell_lines is None else int(fuel_map.cell_lines[:, 0].min())
+        raise UserError(f"the fuel map does not cover idle: its torque axis starts at {fuel_map.torque_nm[0]:g} N·m, "
+                        f"so the idle fuelling (zero torque) would be extrapolated", file=source, line=t_line,
+                        field="torque_Nm", hint="add grid points at 0 N·m, or give idle_fuel_g_s")
 
 
 def write_fuel_map(path: str | Path, fuel_map: FuelMap, provenance=None) -> Path:
@@ -180,8 +215,11 @@ def write_fuel_map(path: str | Path, fuel_map: FuelMap, provenance=None) -> Path
     return path
 
 
-def read_full_load(path: str | Path) -> FullLoadCurve:
-    """Read a full-load CSV (``speed_rpm,torque_Nm``; net engine torque, speeds strictly increasing)."""
+def read_full_load(path: str | Path, *, span_rpm: tuple[float, float] | None = None) -> FullLoadCurve:
+    """Read a full-load CSV (``speed_rpm,torque_Nm``; net engine torque, speeds strictly increasing).
+
+    :param span_rpm: (minimum drive speed, maximum engine speed) [rpm] the curve must cover, if given.
+    """
     path = Path(path)
     _, data, lines = _read_csv(path, FULL_LOAD_COLUMNS, "full-load curve")
     rpm, torque = data[:, 0], data[:, 1]
@@ -194,6 +232,14 @@ def read_full_load(path: str | Path) -> FullLoadCurve:
         raise UserError(f"negative full-load torque {torque[i]:g} N·m", file=str(path), line=lines[i], field="torque_Nm")
     if len(rpm) < 2:
         raise UserError("a full-load curve needs at least 2 points", file=str(path))
+    if span_rpm is not None:
+        from ..validity import full_load_gap
+
+        gap = full_load_gap(list(rpm), *span_rpm)
+        if gap is not None:
+            line = lines[0] if rpm[0] > span_rpm[0] else lines[-1]
+            raise UserError(gap, file=str(path), line=line, field="speed_rpm",
+                            hint=f"give the curve from {span_rpm[0]:g} rpm (or lower) to {span_rpm[1]:g} rpm (or higher)")
     return FullLoadCurve(rpm / RPM_PER_RAD_S, torque)
 
 
@@ -253,9 +299,24 @@ class LookupModel:
         """(engine speed [rad/s], net torque [N·m]) in ``gear`` at road speed and tractive force."""
         return road_to_engine(self.overall_ratios[gear - 1], self.wheel_radius_m, speed_m_s, force_n)
 
-    def fuel_rate_kg_s(self, gear: int, speed_m_s: np.ndarray, force_n: np.ndarray) -> np.ndarray:
+    def map_point(self, gear: int, speed_m_s, force_n) -> tuple[np.ndarray, np.ndarray]:
+        """The map coordinates (engine speed [rad/s], torque [N·m]) the fuel rate in ``gear`` is looked up at,
+        for road speed [m/s] and tractive force [N]; the validity domain is judged at the same point."""
         omega, torque = self.engine_point(gear, speed_m_s, force_n)
-        torque = self.map_torque_nm(torque)
+        return omega, self.map_torque_nm(torque)
+
+    @property
+    def validity_domain(self) -> MapDomain:
+        """The map's grid, within the engine speeds of the full-load curve (:mod:`gsi_assess.models.validity`)."""
+        m = self.fuel_map
+        full = None if self.full_load is None else (float(self.full_load.speed_rad_s[0]),
+                                                    float(self.full_load.speed_rad_s[-1]))
+        return MapDomain(engine_point=self.map_point,
+                         speed_range_rad_s=(float(m.speed_rad_s[0]), float(m.speed_rad_s[-1])),
+                         torque_range_nm=(float(m.torque_nm[0]), float(m.torque_nm[-1])), full_load_range_rad_s=full)
+
+    def fuel_rate_kg_s(self, gear: int, speed_m_s: np.ndarray, force_n: np.ndarray) -> np.ndarray:
+        omega, torque = self.map_point(gear, speed_m_s, force_n)
         shape = np.broadcast(omega, torque).shape
         pts = np.stack([np.broadcast_to(omega, shape).ravel(), np.broadcast_to(torque, shape).ravel()], axis=-1)
         return np.maximum(self._interp(pts).reshape(shape), 0.0)

@@ -9,6 +9,7 @@ the coefficients are given in a dossier. The model converts them to SI
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -64,6 +65,8 @@ class QuadraticModel:
     source: str = ""
     """Where the coefficients come from (shown in reports)."""
     backend: str = "quadratic"
+    validity_domain: Any = None
+    """Where the surfaces hold (:mod:`gsi_assess.models.validity`); None: unknown."""
 
     def fuel_rate_kg_s(self, gear: int, speed_m_s: np.ndarray, force_n: np.ndarray) -> np.ndarray:
         c = self.coefficients_si[gear]

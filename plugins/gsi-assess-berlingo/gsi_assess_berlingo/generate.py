@@ -31,12 +31,17 @@ def load_vehicle_section() -> dict:
     return yaml.safe_load((HERE / "vehicle.yaml").read_text(encoding="utf-8"))
 
 
-def fit_surfaces(section: dict) -> list[dict]:
-    vehicle = VehicleSection.model_validate(section).to_vehicle()
+def _fit_grid(vehicle):
+    """The fit region: (engine speed [rad/s], net torque [N·m]) points, minimum drive to maximum speed, 0 to full load."""
     omega = np.linspace(vehicle.min_drive_speed_rad_s, vehicle.max_speed_rad_s, GRID_POINTS)
     load = np.linspace(0.0, 1.0, GRID_POINTS)
     om, ld = np.meshgrid(omega, load)
-    torque = ld * engine.full_load_net_torque_nm(om)
+    return om, ld * engine.full_load_net_torque_nm(om)
+
+
+def fit_surfaces(section: dict) -> list[dict]:
+    vehicle = VehicleSection.model_validate(section).to_vehicle()
+    om, torque = _fit_grid(vehicle)
     fuel = engine.fuel_rate_kg_s(om, torque).ravel()
     surfaces = []
     for gear in range(1, vehicle.gear_count + 1):
@@ -47,6 +52,22 @@ def fit_surfaces(section: dict) -> list[dict]:
     return surfaces
 
 
+def fit_region(section: dict) -> dict:
+    """The region each surface was fitted over, as the model's declared validity range: per gear the road
+    speeds of the minimum drive to the maximum engine speed and the tractive forces from 0 to the highest
+    full-load force (a box around the fit region; above the full-load curve a sample is infeasible anyway)."""
+    vehicle = VehicleSection.model_validate(section).to_vehicle()
+    om, torque = _fit_grid(vehicle)
+    gears = []
+    for gear in range(1, vehicle.gear_count + 1):
+        speed_kmh = om / vehicle.engine_speed_per_road_speed(gear) * 3.6
+        force = torque * vehicle.overall_ratio(gear) / vehicle.wheel_radius_m
+        gears.append({"gear": gear, "speed_kmh": [float(f"{speed_kmh.min():.10g}"), float(f"{speed_kmh.max():.10g}")],
+                      "force_N": [0.0, float(f"{force.max():.10g}")]})
+    return {"source": ("the fit region of gsi_assess_berlingo/generate.py: engine speeds from the minimum drive to "
+                       "the maximum speed, net torque from 0 to full load"), "gears": gears}
+
+
 def model_section() -> dict:
     return {
         "backend": "quadratic",
@@ -54,6 +75,7 @@ def model_section() -> dict:
                    "gsi_assess_berlingo/engine.py (the study's own map is not published)"),
         "idle_fuel_g_s": float(f"{engine.idle_fuel_rate_kg_s() * 1000.0:.10g}"),
         "surfaces": fit_surfaces(load_vehicle_section()),
+        "validity": fit_region(load_vehicle_section()),
     }
 
 
@@ -62,7 +84,8 @@ HEADER = """\
 # The `model` section of a gsi-assess dossier for the Berlingo example.
 # SYNTHETIC fuel map: one quadratic surface per gear, fuel rate [g/s] in road speed v [km/h]
 # and tractive force F [N]: c0 + c_v v + c_f F + c_vv v^2 + c_vf v F + c_ff F^2, fitted to the
-# Willans-type engine of gsi_assess_berlingo/engine.py over the usable engine map.
+# Willans-type engine of gsi_assess_berlingo/engine.py over the usable engine map; `validity`
+# declares that fit region per gear.
 """
 
 

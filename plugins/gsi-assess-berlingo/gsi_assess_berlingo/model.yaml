@@ -2,7 +2,8 @@
 # The `model` section of a gsi-assess dossier for the Berlingo example.
 # SYNTHETIC fuel map: one quadratic surface per gear, fuel rate [g/s] in road speed v [km/h]
 # and tractive force F [N]: c0 + c_v v + c_f F + c_vv v^2 + c_vf v F + c_ff F^2, fitted to the
-# Willans-type engine of gsi_assess_berlingo/engine.py over the usable engine map.
+# Willans-type engine of gsi_assess_berlingo/engine.py over the usable engine map; `validity`
+# declares that fit region per gear.
 backend: quadratic
 source: 'SYNTHETIC: least-squares quadratic fit, per gear, of the Willans-type engine in gsi_assess_berlingo/engine.py
   (the study''s own map is not published)'
@@ -43,3 +44,42 @@ surfaces:
   c_vv: 7.381867092e-06
   c_vf: 1.573562705e-05
   c_ff: 5.05657806e-08
+validity:
+  source: 'the fit region of gsi_assess_berlingo/generate.py: engine speeds from the minimum drive to
+    the maximum speed, net torque from 0 to full load'
+  gears:
+  - gear: 1
+    speed_kmh:
+    - 7.181884659
+    - 37.90439125
+    force_N:
+    - 0.0
+    - 9344.616642
+  - gear: 2
+    speed_kmh:
+    - 13.29115018
+    - 70.14773706
+    force_N:
+    - 0.0
+    - 5049.3718
+  - gear: 3
+    speed_kmh:
+    - 21.45742443
+    - 113.2475178
+    force_N:
+    - 0.0
+    - 3127.680077
+  - gear: 4
+    speed_kmh:
+    - 30.17450311
+    - 159.254322
+    force_N:
+    - 0.0
+    - 2224.128055
+  - gear: 5
+    speed_kmh:
+    - 37.59113182
+    - 198.3976402
+    force_N:
+    - 0.0
+    - 1785.313601
