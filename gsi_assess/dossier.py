@@ -20,9 +20,11 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, field_validator, model_validator
+from pydantic import ConfigDict, Discriminator, Field, Tag, field_validator, model_validator
 
+from . import limits as _limits
 from .errors import UserError
+from .params import Date, Name, NotBool, ParamsModel
 from .uncertainty.settings import UncertaintySection
 from .units import rpm_to_rad_s
 from .validation import validate
@@ -42,8 +44,34 @@ FUEL_DEFAULTS = {
 }
 
 
-class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+def _count_within(values: Any, limit: str, what: str) -> Any:
+    """``values`` (raw input, before its items are validated) if it is no longer than limit ``limit``."""
+    if isinstance(values, list):
+        message = _limits.check(limit, len(values), what)
+        if message:
+            raise ValueError(message)
+    return values
+
+
+def _curve_points(values: Any) -> Any:
+    return _count_within(values, "curve_points", "the number of points")
+
+
+def _same_length(model, first: str, second: str) -> None:
+    a, b = getattr(model, first), getattr(model, second)
+    if len(a) != len(b):
+        raise ValueError(f"{first} has {len(a)} points but {second} has {len(b)}")
+
+
+def _rising(values: list[float], name: str) -> None:
+    for k, (a, b) in enumerate(zip(values, values[1:])):
+        if b <= a:
+            raise ValueError(f"{name} must be strictly increasing: point {k + 2} ({b:g}) is not above point "
+                             f"{k + 1} ({a:g})")
+
+
+Strict = ParamsModel
+"""Dossier sections are strict, finite, frozen and closed (:class:`~gsi_assess.params.ParamsModel`)."""
 
 
 # ----------------------------------------------------------------- assessment
@@ -67,7 +95,7 @@ class AssessmentSection(Strict):
     manufacturer_address: str = Field("", description="Manufacturer's address.")
     vehicle: VehicleIdentification = Field(description="Identification of the vehicle type.")
     test_dates: list[str] = Field(default_factory=list, description="Dates of the tests, ISO 8601.")
-    report_date: dt.date = Field(description="Date of the report (ISO 8601). Part of the inputs, so "
+    report_date: Date = Field(description="Date of the report (ISO 8601). Part of the inputs, so "
                                              "reruns give identical reports.")
     place: str = Field("", description="Place of issue.")
     signatory: str = Field("", description="Name and function of the signatory.")
@@ -92,12 +120,15 @@ class FullLoadSection(Strict):
                                                              "torque delivered to the wheels, referred to the "
                                                              "engine (the study's 'net engine torque').")
 
+    @field_validator("speed_rpm", "torque_Nm", mode="before")
+    @classmethod
+    def _bounded(cls, values):
+        return _curve_points(values)
+
     @model_validator(mode="after")
     def _consistent(self):
-        if len(self.speed_rpm) != len(self.torque_Nm):
-            raise ValueError(f"speed_rpm has {len(self.speed_rpm)} points but torque_Nm has {len(self.torque_Nm)}")
-        if any(b <= a for a, b in zip(self.speed_rpm, self.speed_rpm[1:])):
-            raise ValueError("speed_rpm must be strictly increasing")
+        _same_length(self, "speed_rpm", "torque_Nm")
+        _rising(self.speed_rpm, "speed_rpm")
         if any(t < 0 for t in self.torque_Nm):
             raise ValueError("torque_Nm values must not be negative")
         return self
@@ -117,7 +148,18 @@ class EngineSection(Strict):
     @model_validator(mode="after")
     def _ordered(self):
         if self.max_rpm <= self.idle_rpm:
-            raise ValueError(f"max_rpm ({self.max_rpm}) must be above idle_rpm ({self.idle_rpm})")
+            raise ValueError(f"max_rpm ({self.max_rpm:g}) must be above idle_rpm ({self.idle_rpm:g})")
+        if self.min_drive_rpm < self.idle_rpm:
+            raise ValueError(f"min_drive_rpm ({self.min_drive_rpm:g}) must not be below idle_rpm "
+                             f"({self.idle_rpm:g}): the engine cannot pull below its idle speed")
+        if self.min_drive_rpm >= self.max_rpm:
+            raise ValueError(f"min_drive_rpm ({self.min_drive_rpm:g}) must be below max_rpm ({self.max_rpm:g})")
+        if not self.idle_rpm <= self.cutoff_rpm < self.max_rpm:
+            raise ValueError(f"cutoff_rpm ({self.cutoff_rpm:g}) must lie between idle_rpm ({self.idle_rpm:g}) "
+                             f"and max_rpm ({self.max_rpm:g})")
+        if self.rated_speed_rpm is not None and not self.idle_rpm < self.rated_speed_rpm <= self.max_rpm:
+            raise ValueError(f"rated_speed_rpm ({self.rated_speed_rpm:g}) must lie above idle_rpm and at most "
+                             f"max_rpm ({self.max_rpm:g})")
         return self
 
 
@@ -140,6 +182,23 @@ class Gtr15FullLoad(Strict):
     power_kW: list[float] = Field(min_length=2, description="Full-load engine power P_wot at each speed [kW].")
     asm_pct: list[float] | None = Field(None, description="Additional safety margin at each speed [%] (optional).")
 
+    @field_validator("speed_rpm", "power_kW", "asm_pct", mode="before")
+    @classmethod
+    def _bounded(cls, values):
+        return _curve_points(values)
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        _same_length(self, "speed_rpm", "power_kW")
+        if self.asm_pct is not None:
+            _same_length(self, "speed_rpm", "asm_pct")
+            if any(not 0 <= a < 100 for a in self.asm_pct):
+                raise ValueError("asm_pct values must lie in [0, 100) %")
+        _rising(self.speed_rpm, "speed_rpm")
+        if any(p < 0 for p in self.power_kW):
+            raise ValueError("power_kW values must not be negative")
+        return self
+
 
 class Gtr15Section(Strict):
     """What UN GTR 15 Annex 2 needs beyond the rest of the vehicle section."""
@@ -158,9 +217,16 @@ class Gtr15Section(Strict):
     n_min_drive_up_rpm: float | None = Field(None, gt=0, description="Manufacturer's n_min_drive_up [rpm].")
     n_min_drive_down_rpm: float | None = Field(None, gt=0, description="Manufacturer's n_min_drive_down [rpm].")
 
+    @field_validator("ndv_rpm_per_kmh")
+    @classmethod
+    def _positive_ndv(cls, ndv: list[float] | None) -> list[float] | None:
+        if ndv is not None and any(v <= 0 for v in ndv):
+            raise ValueError("every n/v must be positive")
+        return ndv
+
 
 class VehicleSection(Strict):
-    name: str = Field(description="Vehicle designation used in reports.")
+    name: Name = Field(description="Vehicle designation used in reports.")
     kerb_mass_kg: float | None = Field(None, gt=0, description="Kerb mass [kg] (informative).")
     test_mass_kg: float = Field(gt=0, description="Test mass [kg]: road-load and grade forces.")
     equivalent_inertia_kg: float = Field(gt=0, description="Equivalent inertia set on the dynamometer [kg]: "
@@ -172,6 +238,14 @@ class VehicleSection(Strict):
     engine: EngineSection = Field(description="Engine speeds and full-load curve.")
     fuel: FuelSection = Field(description="Fuel.")
     gtr15: Gtr15Section | None = Field(None, description="Data for the GTR 15 (WLTP) gear-shift baseline.")
+
+    @model_validator(mode="after")
+    def _gtr15_per_gear(self):
+        if self.gtr15 is not None and self.gtr15.ndv_rpm_per_kmh is not None \
+                and len(self.gtr15.ndv_rpm_per_kmh) != len(self.gears):
+            raise ValueError(f"gtr15.ndv_rpm_per_kmh has {len(self.gtr15.ndv_rpm_per_kmh)} values for "
+                             f"{len(self.gears)} gears")
+        return self
 
     @field_validator("gears")
     @classmethod
@@ -207,20 +281,20 @@ class VehicleSection(Strict):
 
 
 # ---------------------------------------------------------- model, schedules
-class ModelSelector(BaseModel):
+class ModelSelector(ParamsModel):
     model_config = ConfigDict(extra="allow", frozen=True)
     backend: str = Field("quadratic", description="Vehicle-model backend (a registered plugin name); the other "
                                                   "fields of this section belong to the backend.")
 
 
-class ScheduleSelector(BaseModel):
+class ScheduleSelector(ParamsModel):
     model_config = ConfigDict(extra="allow", frozen=True)
-    name: str = Field(min_length=1, description="Schedule name used in results, e.g. STD, A, B, C.")
+    name: Name = Field(description="Schedule name used in results, e.g. STD, A, B, C.")
     strategy: str = Field(description="Shift strategy (a registered plugin name); the other fields of this "
                                       "entry belong to the strategy.")
 
 
-class SearchSelector(BaseModel):
+class SearchSelector(ParamsModel):
     model_config = ConfigDict(extra="allow", frozen=True)
     strategy: str = Field(description="Search strategy (a registered plugin name: grid, genetic, dp); the other "
                                       "fields of this entry belong to the strategy.")
@@ -231,7 +305,7 @@ class CycleEntry(Strict):
                                   "`csv` for a recorded trip given in `file`.")
     baseline: str | None = Field(None, description="Baseline schedule on this cycle (default: the dossier's "
                                                    "baseline), e.g. a gtr15 schedule on a WLTC.")
-    label: str | None = Field(None, description="Key of this cycle in the results (default: its name, or the "
+    label: Name | None = Field(None, description="Key of this cycle in the results (default: its name, or the "
                                                 "trip file's stem).")
     file: str | None = Field(None, description="Recorded trip CSV (name: csv), relative to the dossier.")
     speed_unit: Literal["km/h", "m/s", "mph"] = Field("km/h", description="Unit of the trip's speed column.")
@@ -241,7 +315,7 @@ class CycleEntry(Strict):
     grade_column: str | None = Field(None, description="Trip: road-grade column [%], positive uphill.")
     repairs: Literal["report", "strict"] = Field("report", description="Trip: 'report' applies and lists small "
                                                                        "repairs; 'strict' refuses them.")
-    hz: float = Field(10.0, gt=0, le=100, description="Simulation sampling rate [Hz] (the study: 10 Hz).")
+    hz: float = Field(10.0, ge=1, le=100, description="Simulation sampling rate [Hz], 1 to 100 (the study: 10 Hz).")
     start: Literal["hot", "cold"] = Field("hot", description="Engine start condition simulated: 'hot' (a warm "
                                                              "engine, the study's procedure) or 'cold', which needs "
                                                              "a model backend with a cold-start model (a warm-engine "
@@ -303,6 +377,14 @@ class SigningSection(Strict):
 class Outputs(Strict):
     writers: list[str] = Field(default_factory=lambda: ["json", "html"],
                                description="Report writers to run (registered plugin names): json, html, pdf.")
+
+    @field_validator("writers")
+    @classmethod
+    def _each_once(cls, writers: list[str]) -> list[str]:
+        for i, name in enumerate(writers):
+            if name in writers[:i]:
+                raise ValueError(f"writer {name!r} is listed twice (second time at writers[{i}])")
+        return writers
     signing: SigningSection | None = Field(None, description="Signature of report.pdf; required by the pdf writer.")
 
 
@@ -320,7 +402,7 @@ class Dossier(Strict):
     """A GSI assessment dossier."""
 
     format: Literal["gsi-assess-dossier"] = Field(description="Always 'gsi-assess-dossier'.")
-    format_version: Literal[1] = Field(description="Dossier format version; this is version 1.")
+    format_version: Annotated[Literal[1], NotBool] = Field(description="Dossier format version; this is version 1.")
     assessment: AssessmentSection = Field(description="Who assesses what: the report's cover data.")
     vehicle: VehicleRef = Field(description="A registered vehicle plugin name (`gsi-assess plugins`), or the "
                                             "vehicle described inline.")
@@ -328,8 +410,8 @@ class Dossier(Strict):
                                                           "supplies one.")
     cycles: list[CycleEntry] = Field(min_length=1, description="Cycles to assess on.")
     schedules: list[ScheduleSelector] = Field(min_length=1, description="Shift schedules to assess.")
-    baseline: str = Field("STD", description="Name of the schedule savings are measured against.")
-    gsi_schedule: str | None = Field(None, description="Name of the schedule that represents the gear shift "
+    baseline: Name = Field("STD", description="Name of the schedule savings are measured against.")
+    gsi_schedule: Name | None = Field(None, description="Name of the schedule that represents the gear shift "
                                                        "indicator's advice: the one the verdict reports. "
                                                        "Default: the lowest-fuel feasible schedule that meets "
                                                        "the constraints.")
@@ -347,6 +429,16 @@ class Dossier(Strict):
     outputs: Outputs = Field(default_factory=Outputs, description="What to write.")
     uncertainty: UncertaintySection = Field(default_factory=UncertaintySection,
                                             description="Intervals on the modelled results (on by default).")
+
+    @field_validator("schedules", mode="before")
+    @classmethod
+    def _schedule_count(cls, values):
+        return _count_within(values, "schedules", "the number of schedules")
+
+    @field_validator("cycles", mode="before")
+    @classmethod
+    def _cycle_count(cls, values):
+        return _count_within(values, "cycles", "the number of cycles")
 
     @model_validator(mode="after")
     def _names(self):

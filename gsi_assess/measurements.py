@@ -13,16 +13,16 @@ at the dossier root, e.g. ``measurements.tests[3].part2.fuel_g``.
 
 from __future__ import annotations
 
-import datetime as _dt
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import ConfigDict, Field, ValidationError, model_validator
 
 from gsi_assess import stats
 from gsi_assess.errors import UserError
+from gsi_assess.params import Date, ParamsModel
 
 SECTION = "measurements"
 """Name of the dossier section; the root of every field path reported from here."""
@@ -42,7 +42,7 @@ SummaryPhase = Literal["part1", "part2", "total"]
 # --------------------------------------------------------------------------------------
 
 
-class PhaseResult(BaseModel):
+class PhaseResult(ParamsModel):
     """One NEDC part of one test: the fuel used, or the bag results to derive it from."""
 
     model_config = ConfigDict(extra="forbid")
@@ -74,7 +74,7 @@ class PhaseResult(BaseModel):
         return self.fuel_g is None
 
 
-class MeasuredTest(BaseModel):
+class MeasuredTest(ParamsModel):
     """One Type 1 test on the chassis dynamometer with one shift schedule."""
 
     model_config = ConfigDict(extra="forbid")
@@ -83,12 +83,12 @@ class MeasuredTest(BaseModel):
     start: Start = Field(description="Engine start condition: 'hot' (warmed-up engine) or 'cold' "
                                      "(Type 1 cold start) (text).")
     test_id: str = Field(min_length=1, description="Identifier of the test, unique in the dossier (text).")
-    date: _dt.date | None = Field(None, description="Date the test was run (ISO date, YYYY-MM-DD).")
+    date: Date | None = Field(None, description="Date the test was run (ISO date, YYYY-MM-DD).")
     part1: PhaseResult = Field(description="NEDC Part 1 (urban): fuel [g] or bag results [g/km, km].")
     part2: PhaseResult = Field(description="NEDC Part 2 (extra-urban): fuel [g] or bag results [g/km, km].")
 
 
-class PublishedSummary(BaseModel):
+class PublishedSummary(ParamsModel):
     """A group of tests known only by its published statistics."""
 
     model_config = ConfigDict(extra="forbid")
@@ -102,7 +102,7 @@ class PublishedSummary(BaseModel):
     source: str | None = Field(None, description="Where the figures come from, e.g. 'study Table 4' (text).")
 
 
-class MeasurementsSection(BaseModel):
+class MeasurementsSection(ParamsModel):
     """The dossier's ``measurements`` section."""
 
     model_config = ConfigDict(extra="forbid")

@@ -6,7 +6,7 @@ from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from .errors import UserError
+from .errors import UserError, excerpt
 from .yamlsource import YamlDocument
 
 _HINTS = {
@@ -16,8 +16,17 @@ _HINTS = {
     "greater_than_equal": "use a value within the allowed range",
     "literal_error": "use one of the allowed values",
     "float_parsing": "write a number",
+    "float_type": "write a number (true, false and quoted text are not numbers)",
+    "finite_number": "write a finite number (.nan and .inf are not allowed)",
     "int_parsing": "write a whole number",
-    "string_type": "write a text value",
+    "int_type": "write a whole number (true, false, 2.0 and quoted text are not)",
+    "int_from_float": "write a whole number",
+    "bool_type": "write true or false",
+    "string_type": "write a text value (put numbers meant as text in quotes)",
+    "date_type": "write a date as YYYY-MM-DD",
+    "date_parsing": "write a date as YYYY-MM-DD",
+    "date_from_datetime_parsing": "write a real date as YYYY-MM-DD",
+    "date_from_datetime_inexact": "write a date as YYYY-MM-DD",
     "list_type": "write a YAML list",
     "dict_type": "write a YAML mapping (key: value lines)",
     "model_type": "write a YAML mapping (key: value lines)",
@@ -59,7 +68,7 @@ def to_user_error(exc: ValidationError, *, doc: YamlDocument | None, prefix: tup
     if message.startswith("Value error, "):
         message = message[len("Value error, "):]
     if first["type"] not in ("missing",) and "input" in first and not isinstance(first["input"], (dict, list)):
-        message += f" (got {first['input']!r})"
+        message += f" (got {excerpt(first['input']) if isinstance(first['input'], str) else repr(first['input'])})"
     if len(errors) > 1:
         message += f"; {len(errors) - 1} more problem(s) after this one is fixed"
     hint = _HINTS.get(first["type"])

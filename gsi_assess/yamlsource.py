@@ -39,6 +39,7 @@ from .inputfiles import decode, read_bytes
 _TAG = "tag:yaml.org,2002:"
 PLAIN_SCALAR_TAGS = frozenset(_TAG + t for t in ("str", "int", "float", "bool", "null", "timestamp", "merge"))
 """Scalar tags a document may use (timestamps are read as text)."""
+PLAIN_HINT = "a dossier holds only text, numbers, true/false, null, lists and mappings"
 KEY_TAGS = frozenset({_TAG + "str", _TAG + "merge"})
 INT_DIGITS = 30
 """Longest integer accepted (Python refuses to convert very long digit strings)."""
@@ -75,9 +76,9 @@ class YamlDocument:
 class _Refused(Exception):
     """A limit or rule broken while composing; carries the mark of the offending node."""
 
-    def __init__(self, message: str, mark, hint: str | None = None) -> None:
+    def __init__(self, message: str, mark, hint: str | None = None, field: str | None = None) -> None:
         super().__init__(message)
-        self.message, self.mark, self.hint = message, mark, hint
+        self.message, self.mark, self.hint, self.field = message, mark, hint, field or None
 
 
 class _LimitedComposer(Composer):
@@ -181,23 +182,22 @@ def check_plain(root: yaml.Node, limits: _limits.Limits) -> None:
             raise _Refused("an alias refers to a list or mapping that contains it (a recursive structure)",
                            node.start_mark, hint="remove the recursive alias")
         where = _path_text(loc)
-        at = f" at {where}" if where else ""
         if isinstance(node, yaml.ScalarNode):
             if node.tag not in PLAIN_SCALAR_TAGS:
-                raise _Refused(f"YAML tag {excerpt(_short_tag(node.tag))}{at} is not allowed", node.start_mark,
-                               hint="a dossier holds only text, numbers, true/false, null, lists and mappings")
+                raise _Refused(f"YAML tag {excerpt(_short_tag(node.tag))} is not allowed", node.start_mark,
+                               hint=PLAIN_HINT, field=where)
             if len(node.value) > limits.text_chars:
-                raise _Refused(_limits.exceeded("text_chars", len(node.value), f"the length of the text{at}",
-                                                limits=limits), node.start_mark, hint="shorten it")
+                raise _Refused(_limits.exceeded("text_chars", len(node.value), "the length of this text",
+                                                limits=limits), node.start_mark, hint="shorten it", field=where)
             if node.tag == _TAG + "int" and len(node.value) > INT_DIGITS:
-                raise _Refused(f"the number{at} has {len(node.value)} digits", node.start_mark,
-                               hint="write a number of ordinary size")
+                raise _Refused(f"this number has {len(node.value)} digits", node.start_mark,
+                               hint="write a number of ordinary size", field=where)
             size[key] = 1
             continue
         expected = _TAG + ("seq" if isinstance(node, yaml.SequenceNode) else "map")
         if node.tag != expected:
-            raise _Refused(f"YAML tag {excerpt(_short_tag(node.tag))}{at} is not allowed", node.start_mark,
-                           hint="a dossier holds only text, numbers, true/false, null, lists and mappings")
+            raise _Refused(f"YAML tag {excerpt(_short_tag(node.tag))} is not allowed", node.start_mark,
+                           hint=PLAIN_HINT, field=where)
         active.add(key)
         stack.append((node, loc, True))
         if isinstance(node, yaml.MappingNode):
@@ -205,14 +205,15 @@ def check_plain(root: yaml.Node, limits: _limits.Limits) -> None:
             for key_node, _ in node.value:
                 if not isinstance(key_node, yaml.ScalarNode) or key_node.tag not in KEY_TAGS:
                     shown = excerpt(key_node.value) if isinstance(key_node, yaml.ScalarNode) else "a list or mapping"
-                    raise _Refused(f"mapping key {shown}{at} is not text", key_node.start_mark,
-                                   hint="keys are names: put a key such as 1, true or null in quotes")
+                    raise _Refused(f"mapping key {shown} is not text", key_node.start_mark,
+                                   hint="keys are names: put a key such as 1, true or null in quotes", field=where)
                 if key_node.tag == _TAG + "str" and len(key_node.value) > limits.text_chars:
-                    raise _Refused(f"a mapping key{at} has {len(key_node.value):,} characters", key_node.start_mark,
-                                   hint="keys are short names")
+                    raise _Refused(f"a mapping key has {len(key_node.value):,} characters", key_node.start_mark,
+                                   hint="keys are short names", field=where)
                 if key_node.value in seen:
                     raise _Refused(f"duplicate key {excerpt(key_node.value)} (first given on line "
-                                   f"{seen[key_node.value]})", key_node.start_mark, hint="give each key once")
+                                   f"{seen[key_node.value]})", key_node.start_mark, hint="give each key once",
+                                   field=where)
                 seen[key_node.value] = key_node.start_mark.line + 1
         for child_loc, child in reversed(_children(node, loc)):
             stack.append((child, child_loc, False))
@@ -244,7 +245,7 @@ def parse_yaml(text: str, *, path: str | Path, what: str = "file") -> YamlDocume
             check_plain(root, limits)
         data = None if root is None else loader.construct_document(root)
     except _Refused as exc:
-        raise UserError(exc.message, file=path, line=_line(exc.mark), hint=exc.hint) from None
+        raise UserError(exc.message, file=path, line=_line(exc.mark), hint=exc.hint, field=exc.field) from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         problem = (exc.problem or exc.context or "malformed YAML").strip()

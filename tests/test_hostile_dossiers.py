@@ -87,3 +87,78 @@ def test_a_huge_header_line_in_a_trip_is_not_echoed(example_copy, capsys):
                                          "  - name: nedc_automatic", 1))
     message = _run_bad(example_copy, capsys)
     assert "trip.csv" in message and len(message) < 1000 and message.count("hunter2") <= 1
+
+
+# --------------------------------------------------------------- dossier content
+@pytest.fixture(scope="module")
+def inline_dossier(registry) -> dict:
+    """The example dossier with the Berlingo's vehicle and quadratic model inline, as plain data."""
+    import yaml
+    from conftest import EXAMPLE
+
+    supplied = registry.get("vehicle", "berlingo").load()
+    dossier = yaml.safe_load(EXAMPLE.read_text())
+    dossier["vehicle"], dossier["model"] = supplied["vehicle"], supplied["model"]
+    dossier["outputs"] = {"writers": ["json"]}
+    return dossier
+
+
+def _write(tmp_path: Path, data: dict) -> Path:
+    import yaml
+
+    path = tmp_path / "hostile.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True), encoding="utf-8")
+    return path
+
+
+def _set(data: dict, dotted: str, value) -> dict:
+    """A deep copy of ``data`` with the value at ``a.b[2].c`` replaced."""
+    import copy
+    import re
+
+    data = copy.deepcopy(data)
+    parts = [int(p) if p.isdigit() else p for p in re.split(r"\.|\[|\]\.?", dotted) if p != ""]
+    target = data
+    for part in parts[:-1]:
+        target = target[part]
+    target[parts[-1]] = value
+    return data
+
+
+NAN, INF = float("nan"), float("inf")
+
+FIELD_CASES = [
+    # (field, value, text the message must contain)
+    ("format_version", True, "format_version"),
+    ("cycles[0].hz", True, "cycles[0].hz"),
+    ("cycles[0].hz", 0.001, "greater than or equal to 1"),
+    ("cycles[0].hz", "10", "cycles[0].hz"),
+    ("vehicle.test_mass_kg", NAN, "finite number"),
+    ("vehicle.equivalent_inertia_kg", INF, "finite number"),
+    ("vehicle.road_load.f2_N_per_kmh2", -INF, "vehicle.road_load.f2_N_per_kmh2"),
+    ("vehicle.engine.full_load.speed_rpm[3]", NAN, "vehicle.engine.full_load.speed_rpm[3]"),
+    ("vehicle.engine.full_load.speed_rpm", list(range(1000, 1000 + 10**4)), "curve_points"),
+    ("vehicle.engine.min_drive_rpm", 700, "min_drive_rpm"),
+    ("vehicle.engine.cutoff_rpm", 5000, "cutoff_rpm"),
+    ("vehicle.gears[2].ratio", True, "vehicle.gears[2].ratio"),
+    ("constraints.min_torque_reserve_Nm", NAN, "constraints.min_torque_reserve_Nm"),
+    ("constraints.min_post_upshift_rpm", INF, "constraints.min_post_upshift_rpm"),
+    ("measurements.summaries[0].mean_fuel_g", NAN, "measurements.summaries[0].mean_fuel_g"),
+    ("measurements.summaries[0].n", 6.0, "measurements.summaries[0].n"),
+    ("assessment.report_date", "2026-13-45", "assessment.report_date"),
+    ("assessment.report_number", 2026, "assessment.report_number"),
+    ("outputs.writers", ["json", "json"], "listed twice"),
+    ("schedules[1].name", "\x1b[2J\x1b[31mA", "control or formatting"),
+    ("schedules[1].name", "A\u202eDTS", "control or formatting"),
+    ("schedules[1].name", "A" * 500, "name_chars"),
+    ("schedules[1].name", "A" * 20_000, "text_chars"),
+    ("schedules", [{"name": f"S{i}", "strategy": "r83"} for i in range(5000)], "the number of schedules"),
+    ("cycles", [{"name": "nedc_automatic", "label": f"c{i}"} for i in range(300)], "the number of cycles"),
+]
+
+
+@pytest.mark.parametrize("field, value, expected", FIELD_CASES,
+                         ids=[f"{f}={str(v)[:20]}" for f, v, _ in FIELD_CASES])
+def test_bad_field_is_refused_with_its_name(inline_dossier, tmp_path, capsys, field, value, expected):
+    message = _run_bad(_write(tmp_path, _set(inline_dossier, field, value)), capsys)
+    assert expected in message

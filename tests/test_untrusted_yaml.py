@@ -66,7 +66,7 @@ def test_keys_must_be_text(key):
                                  "!custom x"])
 def test_only_plain_tags_are_allowed(tag):
     error = _refused(f"a:\n  b: {tag}\n")
-    assert "is not allowed" in error.message and "a.b" in error.message and error.line == 2
+    assert "is not allowed" in error.message and error.field == "a.b" and error.line == 2
 
 
 def test_duplicate_keys_are_refused_with_both_lines():
@@ -76,7 +76,7 @@ def test_duplicate_keys_are_refused_with_both_lines():
 
 def test_long_text_is_refused_with_its_field_and_the_limit():
     error = _refused("remarks:\n  - " + "x" * (limits.DEFAULT.text_chars + 1) + "\n")
-    assert "remarks[0]" in error.message and "text_chars" in error.message and "xxxx" not in str(error)
+    assert error.field == "remarks[0]" and "text_chars" in error.message and "xxxx" not in str(error)
 
 
 def test_huge_integer_is_refused_not_converted():

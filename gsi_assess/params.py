@@ -1,0 +1,66 @@
+"""The base model of everything a dossier gives: dossier sections and plugins' parameter models.
+
+A dossier is untrusted input, so the models that validate it are strict:
+
+* **finite numbers** — ``.nan``, ``.inf`` and ``-.inf`` are refused in every float field
+  (pydantic's ``allow_inf_nan=False``), lists of floats included;
+* **no coercion** — ``true`` is not a number (``hz: true``), ``"12"`` is neither a number
+  nor ``12`` a text, ``3.0`` is not a whole number (pydantic's strict mode; a whole
+  number is accepted where a float is expected);
+* **no unknown fields** (a misspelt field is an error, not silently ignored) and **frozen**
+  instances.
+
+Plugin authors: derive every ``params_model`` from :class:`ParamsModel` (a search
+strategy's from :class:`gsi_assess.contract.SearchParams`, which derives from it) and use
+:data:`Name` for names that end up in tables and figures, :data:`Date` for dates; your
+fields then follow the same rules as the dossier's, with the same clear messages naming
+the field. A field that must accept text for a date or coercion on purpose can say so
+with ``Field(strict=False)``.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+from typing import Annotated, Any
+
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Strict
+
+from . import limits as _limits
+from .errors import unsafe_characters
+
+
+class ParamsModel(BaseModel):
+    """Strict, finite, frozen, closed: the base of every model that validates dossier content."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+
+def _check_name(value: str) -> str:
+    if not value.strip():
+        raise ValueError("a name must not be blank")
+    bad = unsafe_characters(value)
+    if bad:
+        raise ValueError(f"a name must not contain control or formatting characters (found {bad[0]!r})")
+    limit = _limits.active().name_chars
+    if len(value) > limit:
+        raise ValueError(_limits.exceeded("name_chars", len(value), "the length of this name"))
+    return value
+
+
+Name = Annotated[str, AfterValidator(_check_name)]
+"""A name shown in tables, figures and on the console (a schedule name, a cycle label): not blank, no
+control or bidi characters, at most ``name_chars`` characters (:mod:`gsi_assess.limits`)."""
+
+Date = Annotated[dt.date, Strict(False)]
+"""A date written ISO 8601 (``2026-12-12``): YAML dates are read as text, so this parses text."""
+
+
+def _not_bool(value: Any) -> Any:
+    if isinstance(value, bool):
+        raise ValueError("true and false are not numbers")
+    return value
+
+
+NotBool = BeforeValidator(_not_bool)
+"""For ``Literal`` numbers (``format_version: Literal[1]``): ``true`` equals 1 in Python, so a
+``Literal[1]`` alone would accept it."""
