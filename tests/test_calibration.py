@@ -328,8 +328,9 @@ def test_report_partial_renders_with_the_calibration_figures(cal_2to4, berlingo)
     model = cal_2to4.model()
     figures = figure_set(model, vehicle)
     assert sorted(figures) == ["bsfc", "constant_speed", "fuel_vs_force_g2", "fuel_vs_force_g3", "fuel_vs_force_g4"]
-    assert all(str(svg).startswith("<svg") for svg in figures.values())
+    assert all(str(img).startswith('<img class="figure"') and "data:image/svg+xml;base64," in str(img)
+               for img in figures.values())
     r = types.SimpleNamespace(model=json.loads(json.dumps(model.describe())))  # as results.json holds it
     html = environment().get_template("calibration.html.j2").render(r=r, calibration_figures=figures)
     assert "Calibration from pedal-ramp tests" in html and "study Figure 2" in html and "study Figure 4" in html
-    assert html.count("<svg") == 5
+    assert html.count("data:image/svg+xml;base64,") == 5

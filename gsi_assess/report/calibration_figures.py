@@ -9,7 +9,8 @@
 * :func:`constant_speed_figure` — Figure 4: fuel consumption at constant speed in every gear.
 
 :func:`figure_set` returns all of them for the report template (``calibration_figures``).
-Data points are drawn as embedded raster images (``rasterized``), so the SVG stays small.
+Data points are drawn as embedded raster images (``rasterized``), so the SVG stays small; the
+figures go into the report as ``<img>`` elements, like the others.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import numpy as np
 from markupsafe import Markup
 
 from ..units import G_PER_KG, KMH_PER_M_S, RPM_PER_RAD_S
-from .figures import STYLES, _pyplot, to_svg
+from .figures import STYLES, _pyplot, margins, svg_img, to_svg
 
 MAX_POINTS_PER_SETPOINT = 400
 """Samples drawn per speed set-point in Figure 2 (evenly thinned)."""
@@ -34,6 +35,7 @@ def fuel_vs_force_figure(calibration, gear: int) -> str:
     plt = _pyplot()
     fit = calibration.gears[gear]
     fig, ax = plt.subplots(figsize=(7.2, 3.8))
+    margins(fig, top=0.3)
     for k, sp in enumerate(fit.setpoints_m_s):
         style = STYLES[k % len(STYLES)]
         for sel in calibration.selections:
@@ -78,6 +80,7 @@ def bsfc_figure(calibration, gear: int) -> str:
         bsfc = fuel * G_PER_KG * 3600.0 / (om * tq / 1000.0)
     bsfc = np.where((tq <= vehicle.full_load(om)) & (bsfc > 0), bsfc, np.nan)
     fig, ax = plt.subplots(figsize=(7.2, 3.8))
+    margins(fig, top=0.3, bottom=0.75)
     rpm = om * RPM_PER_RAD_S
     if np.isfinite(bsfc).any():
         finite = bsfc[np.isfinite(bsfc)]
@@ -115,6 +118,7 @@ def constant_speed_figure(model, vehicle) -> str:
     table = constant_speed_table(model, vehicle, speeds)
     last = np.flatnonzero(np.isfinite(table.fuel_kg_h).any(axis=1))
     fig, ax = plt.subplots(figsize=(7.2, 3.4))
+    margins(fig)
     for g in range(1, table.gear_count + 1):
         ax.plot(table.speed_kmh, table.fuel_kg_h[:, g - 1], linewidth=1.1, label=f"gear {g}",
                 **STYLES[(g - 1) % len(STYLES)])
@@ -127,13 +131,15 @@ def constant_speed_figure(model, vehicle) -> str:
 
 
 def figure_set(model, vehicle=None) -> dict[str, Markup]:
-    """Every calibration figure as inline SVG: ``fuel_vs_force_g{G}`` for each mapped gear G, ``bsfc``,
-    ``constant_speed``. ``model`` is a calibrated model (it has ``calibration``); empty dict otherwise."""
+    """Every calibration figure as an SVG ``<img>`` (:func:`~gsi_assess.report.figures.svg_img`):
+    ``fuel_vs_force_g{G}`` for each mapped gear G, ``bsfc``, ``constant_speed``. ``model`` is a calibrated
+    model (it has ``calibration``); empty dict otherwise."""
     cal = getattr(model, "calibration", None)
     if cal is None:
         return {}
     vehicle = vehicle or cal.vehicle
-    out = {f"fuel_vs_force_g{g}": Markup(fuel_vs_force_figure(cal, g)) for g in cal.mapped_gears}
-    out["bsfc"] = Markup(bsfc_figure(cal, cal.figure_gears["bsfc"]))
-    out["constant_speed"] = Markup(constant_speed_figure(model, vehicle))
+    out = {f"fuel_vs_force_g{g}": svg_img(fuel_vs_force_figure(cal, g), f"fuel rate against force, gear {g}")
+           for g in cal.mapped_gears}
+    out["bsfc"] = svg_img(bsfc_figure(cal, cal.figure_gears["bsfc"]), "brake-specific fuel consumption")
+    out["constant_speed"] = svg_img(constant_speed_figure(model, vehicle), "fuel at constant speed")
     return out

@@ -1,15 +1,32 @@
 """Figures for the reports, rendered by matplotlib as deterministic SVG text.
 
 Colours and line styles are chosen to survive black-and-white printing.
+
+What a figure costs is mostly matplotlib's work per artist and the PDF renderer's work per SVG
+element, so the figures are kept lean: each is drawn once per run (the writers share them), in
+one pass (margins are set per figure instead of a second, measuring ``bbox_inches="tight"``
+pass), traces longer than the figure can show are thinned to the extremes of each display
+column (:func:`display_trace`), dense point clouds are rasterised, lines and text stay vector.
 """
 
 from __future__ import annotations
 
+import base64
+import hashlib
 import io
 
 import numpy as np
+from markupsafe import Markup, escape
 
+from ..errors import clean_text
 from ..units import m_s_to_kmh, rad_s_to_rpm
+
+DISPLAY_COLUMNS = 2000
+"""Columns a full-width trace is thinned to (:func:`display_trace`): 0.09 mm each across the
+report's 180 mm text width, finer than print or screen resolves at that size."""
+
+MARGINS_IN = {"left": 0.75, "right": 0.15, "bottom": 0.5, "top": 0.15}
+"""Default space around the plot area [in] for tick labels and axis labels."""
 
 STYLES = [
     {"color": "#000000", "linestyle": "-"},
@@ -39,23 +56,92 @@ def _pyplot():
     return plt
 
 
+def margins(fig, **inches: float) -> None:
+    """Place the plot area with the given space [in] around it (defaults: :data:`MARGINS_IN`)."""
+    m = {**MARGINS_IN, **inches}
+    width, height = fig.get_size_inches()
+    fig.subplots_adjust(left=m["left"] / width, right=1 - m["right"] / width, bottom=m["bottom"] / height,
+                        top=1 - m["top"] / height)
+
+
 def to_svg(fig) -> str:
-    """The figure as SVG text without the XML prolog, for inlining in HTML."""
+    """The figure as SVG text without the XML prolog (drawn in one pass: see :func:`margins`)."""
     buffer = io.StringIO()
     # Dense scatter layers are rasterised (rasterized=True on the artist) at this resolution;
     # lines, axes and text stay vector.
-    fig.savefig(buffer, format="svg", metadata={"Date": None, "Creator": None}, bbox_inches="tight", dpi=200)
+    fig.savefig(buffer, format="svg", metadata={"Date": None, "Creator": None}, dpi=200)
     fig.clear()
     _pyplot().close(fig)
     text = buffer.getvalue()
     return text[text.index("<svg"):]
 
 
+def svg_img(svg: str, alt: str) -> Markup:
+    """An SVG figure as an <img> with a data: URI: renderers treat it as one image, not as thousands of
+    styled DOM nodes (WeasyPrint styles inline SVG through the whole HTML cascade, which is slow)."""
+    data = base64.b64encode(svg.encode("utf-8")).decode("ascii")
+    return Markup(f'<img class="figure" alt="{escape(clean_text(alt))}" src="data:image/svg+xml;base64,{data}">')
+
+
+def display_trace(x: np.ndarray, *ys: np.ndarray, columns: int = DISPLAY_COLUMNS) -> tuple[np.ndarray, ...]:
+    """``x`` and ``ys`` thinned to what a figure ``columns`` wide can show, keeping every extreme.
+
+    ``x`` rises (time). The x range is cut into ``columns`` equal columns; of each column the first
+    and last sample and, for every y, the samples of its minimum and maximum are kept, in order
+    (the "M4" rule: a line through them covers the same pixels as the line through all samples).
+    Traces with at most four samples per column are returned unchanged.
+    """
+    x = np.asarray(x)
+    n = len(x)
+    if n <= 4 * columns or n < 2:
+        return (x, *ys)
+    span = float(x[-1] - x[0]) or 1.0
+    col = np.minimum(((x - x[0]) / span * columns).astype(np.int64), columns - 1)
+    starts = np.flatnonzero(np.r_[True, col[1:] != col[:-1]])
+    keep = [starts, np.r_[starts[1:] - 1, n - 1]]
+    for y in ys:
+        y = np.asarray(y, dtype=float)
+        keep.append(starts + _segment_arg(y, starts, np.fmin))
+        keep.append(starts + _segment_arg(y, starts, np.fmax))
+    index = np.unique(np.concatenate(keep))
+    return (x[index], *(np.asarray(y)[index] for y in ys))
+
+
+def _segment_arg(y: np.ndarray, starts: np.ndarray, op) -> np.ndarray:
+    """Offset of the first sample equal to each segment's ``op`` (min or max), segments from ``starts``."""
+    extreme = op.reduceat(y, starts)
+    lengths = np.diff(np.r_[starts, len(y)])
+    hit = np.flatnonzero(y == np.repeat(extreme, lengths))
+    seg = np.searchsorted(starts, hit, side="right") - 1
+    segments, first_hit = np.unique(seg, return_index=True)  # hits are in order: the first of each segment
+    first = starts.copy()
+    first[segments] = hit[first_hit]
+    return first - starts
+
+
+_CYCLE_FIGURES: dict[str, str] = {}
+"""Speed-trace figures drawn in this process, by a digest of what they show (a fleet draws the same
+cycle for every vehicle)."""
+
+
 def cycle_figure(cycle) -> str:
     """Speed trace with its phases (the study's Figure 1)."""
+    digest = hashlib.sha256(np.ascontiguousarray(cycle.time_s, dtype=float).tobytes()
+                            + np.ascontiguousarray(cycle.speed_m_s, dtype=float).tobytes()
+                            + repr([(p.start_s, p.end_s, p.label or p.name) for p in cycle.phases]).encode()
+                            ).hexdigest()
+    if digest not in _CYCLE_FIGURES:
+        if len(_CYCLE_FIGURES) >= 16:
+            _CYCLE_FIGURES.clear()
+        _CYCLE_FIGURES[digest] = _draw_cycle(cycle)
+    return _CYCLE_FIGURES[digest]
+
+
+def _draw_cycle(cycle) -> str:
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.2, 2.6))
-    ax.plot(cycle.time_s, m_s_to_kmh(cycle.speed_m_s), color="black", linewidth=0.8)
+    margins(fig, left=0.6, top=0.3)
+    ax.plot(*display_trace(cycle.time_s, m_s_to_kmh(cycle.speed_m_s)), color="black", linewidth=0.8)
     for k, phase in enumerate(cycle.phases):
         if k % 2 == 1:
             ax.axvspan(phase.start_s, phase.end_s, color="0.9", zorder=0)
@@ -73,17 +159,18 @@ def gear_figure(traces: dict, window_s: tuple[float, float]) -> str:
     plt = _pyplot()
     names = list(traces)
     fig, axes = plt.subplots(len(names), 1, figsize=(7.2, 1.0 + 0.9 * len(names)), sharex=True, squeeze=False)
+    margins(fig, left=0.35 + 0.075 * max(map(len, names)), right=0.4, top=0.1)
     for k, (ax, name) in enumerate(zip(axes[:, 0], names)):
         tr = traces[name]
         t = tr["time_s"]
         mask = (t >= window_s[0]) & (t < window_s[1])
-        ax.step(t[mask], tr["gear"][mask], where="post", linewidth=1.0, **STYLES[k % len(STYLES)])
+        ax.step(*display_trace(t[mask], tr["gear"][mask]), where="post", linewidth=1.0, **STYLES[k % len(STYLES)])
         ax.set_ylabel(name, rotation=0, ha="right", va="center")
         top = int(np.max(tr["gear"])) if len(tr["gear"]) else 1
         ax.set_yticks(range(0, top + 1))
         ax.set_ylim(-0.3, top + 0.3)
         speed_ax = ax.twinx()
-        speed_ax.plot(t[mask], m_s_to_kmh(tr["speed_m_s"][mask]), color="0.6", linewidth=0.6)
+        speed_ax.plot(*display_trace(t[mask], m_s_to_kmh(tr["speed_m_s"][mask])), color="0.6", linewidth=0.6)
         speed_ax.set_ylim(bottom=0)
         speed_ax.grid(False)
         speed_ax.tick_params(labelsize=7, colors="0.4")
@@ -95,10 +182,11 @@ def engine_speed_figure(traces: dict, window_s: tuple[float, float]) -> str:
     """Engine speed of every schedule over a time window (the study's Figure 9)."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.2, 2.8))
+    margins(fig)
     for k, (name, tr) in enumerate(traces.items()):
         t = tr["time_s"]
         mask = (t >= window_s[0]) & (t < window_s[1])
-        ax.plot(t[mask], rad_s_to_rpm(tr["engine_speed_rad_s"][mask]), linewidth=1.0, label=name,
+        ax.plot(*display_trace(t[mask], rad_s_to_rpm(tr["engine_speed_rad_s"][mask])), linewidth=1.0, label=name,
                 **STYLES[k % len(STYLES)])
     ax.set_xlabel("time [s]")
     ax.set_ylabel("engine speed [rpm]")
@@ -111,6 +199,7 @@ def fuel_bar_figure(schedules: dict, phases: list) -> str:
     plt = _pyplot()
     names = list(schedules)
     fig, ax = plt.subplots(figsize=(7.2, 2.6))
+    margins(fig, left=0.6, bottom=0.35)
     width = 0.8 / max(len(phases), 1)
     hatches = ["", "//", "..", "xx"]
     x = np.arange(len(names))
@@ -131,6 +220,7 @@ def pareto_figure(searches: list, schedules: dict) -> str:
     """Fuel against drivability: the searches' Pareto fronts and the assessed schedules (study Figure 11)."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.2, 3.4))
+    margins(fig, left=0.7)
     markers = {"grid": ("-", "o", "0.2"), "genetic": ("--", "^", "#1f5fa8")}
     for search in searches:
         if getattr(search, "pareto", None):
@@ -165,6 +255,7 @@ def bsfc_figure(model, vehicle, traces: dict, gear: int = 3, every: int = 5) -> 
     bsfc = fuel * 3.6e9 / (om * tq)
     bsfc = np.where(tq <= vehicle.full_load(om), bsfc, np.nan)
     fig, ax = plt.subplots(figsize=(7.2, 3.8))
+    margins(fig)
     levels = np.unique(np.round(np.nanpercentile(bsfc, [2, 10, 25, 40, 55, 70, 85, 95]), -1))
     cs = ax.contour(rad_s_to_rpm(om), tq, bsfc, levels=levels, colors="0.45", linewidths=0.7)
     ax.clabel(cs, fmt="%.0f", fontsize=7)
@@ -188,6 +279,7 @@ def validation_figure(validation: dict) -> str:
     """Measured against simulated total fuel with ±SEM bars and the trendline (study Figure 6)."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(5.6, 3.6))
+    margins(fig)
     start = validation["starts"][0]
     rows = [(name, v["total"]) for name, v in validation["errors"][start].items() if "total" in v]
     xs = [r["simulated_g"] for _, r in rows]
@@ -211,8 +303,10 @@ def cumulative_figure(trace: dict, dt_s: float, bags: list[tuple[float, float]],
     """Cumulative simulated fuel over the cycle and the measured bag values at the end of each part (Figure 8)."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.2, 2.8))
+    margins(fig, left=0.65)
     cumulative = np.cumsum(trace["fuel_rate_kg_s"]) * dt_s * 1000.0
-    ax.plot(trace["time_s"] + dt_s, cumulative, color="black", linewidth=1.0, label=f"simulated, {name}")
+    ax.plot(*display_trace(trace["time_s"] + dt_s, cumulative), color="black", linewidth=1.0,
+            label=f"simulated, {name}")
     ax.plot([t for t, _ in bags], [g for _, g in bags], "o", markerfacecolor="white", markeredgecolor="#c0392b",
             markersize=6, label=f"measured bags (mean), {name}")
     ax.set_xlabel("time [s]")
@@ -226,6 +320,7 @@ def cross_cycle_figure(cycles: dict, names: list[str]) -> str:
     plt = _pyplot()
     keys = list(cycles)
     fig, ax = plt.subplots(figsize=(7.2, 3.0))
+    margins(fig, left=0.65, bottom=0.75)
     width = 0.8 / max(len(names), 1)
     x = np.arange(len(keys))
     shades = ["0.2", "0.5", "0.75", "0.9", "0.35", "0.6"]

@@ -2,18 +2,18 @@
 
 from __future__ import annotations
 
-import base64
 import shlex
 from decimal import ROUND_HALF_UP, Decimal
 from pathlib import Path
 
 import jinja2
-from markupsafe import Markup, escape
+from markupsafe import Markup
 
 from ..errors import clean_text
 from ..resources import data_dir
 from ..results import AssessmentResult
 from . import figures
+from .figures import svg_img
 
 REPORT_FILE = "report.html"
 FIRST_ECE_S = (0.0, 195.0)
@@ -54,13 +54,6 @@ def environment() -> jinja2.Environment:
     return env
 
 
-def _img(svg: str, alt: str) -> Markup:
-    """An SVG figure as an <img> with a data: URI: renderers treat it as one image, not as thousands of
-    styled DOM nodes (WeasyPrint styles inline SVG through the whole HTML cascade, which is slow)."""
-    data = base64.b64encode(svg.encode("utf-8")).decode("ascii")
-    return Markup(f'<img class="figure" alt="{escape(clean_text(alt))}" src="data:image/svg+xml;base64,{data}">')
-
-
 def figure_set(result: AssessmentResult, artefacts: dict, plan) -> dict[str, dict[str, Markup]]:
     """Every figure of every cycle as inline SVG."""
     out = {}
@@ -73,17 +66,17 @@ def figure_set(result: AssessmentResult, artefacts: dict, plan) -> dict[str, dic
         compare = {n: art["traces"][n] for n in [cycle_result.baseline, result.gsi_schedule, *chosen]
                    if n and n in art["traces"]}
         out[key] = {
-            "pareto": _img(figures.pareto_figure(searches, cycle_result.schedules), "Pareto front")
+            "pareto": svg_img(figures.pareto_figure(searches, cycle_result.schedules), "Pareto front")
             if any(getattr(sr, "pareto", None) for sr in searches) else None,
-            "bsfc": _img(figures.bsfc_figure(plan.model, plan.vehicle, compare), "engine operating points"),
-            "cycle": _img(figures.cycle_figure(cycle), "speed trace"),
-            "gears": _img(figures.gear_figure(art["traces"], window), "gears per schedule"),
-            "engine_speed": _img(figures.engine_speed_figure(art["traces"], window), "engine speed per schedule"),
-            "fuel": _img(figures.fuel_bar_figure(cycle_result.schedules, cycle.phases), "fuel per phase"),
+            "bsfc": svg_img(figures.bsfc_figure(plan.model, plan.vehicle, compare), "engine operating points"),
+            "cycle": svg_img(figures.cycle_figure(cycle), "speed trace"),
+            "gears": svg_img(figures.gear_figure(art["traces"], window), "gears per schedule"),
+            "engine_speed": svg_img(figures.engine_speed_figure(art["traces"], window), "engine speed per schedule"),
+            "fuel": svg_img(figures.fuel_bar_figure(cycle_result.schedules, cycle.phases), "fuel per phase"),
             "window": window,
         }
     if len(result.cycles) > 1:
-        out["_cross"] = {"figure": _img(figures.cross_cycle_figure(result.cycles, cross_cycle_names(result)),
+        out["_cross"] = {"figure": svg_img(figures.cross_cycle_figure(result.cycles, cross_cycle_names(result)),
                                         "savings per cycle")}
     if result.validation and result.validation.get("starts"):
         key = result.measurements_cycle
@@ -97,8 +90,8 @@ def figure_set(result: AssessmentResult, artefacts: dict, plan) -> dict[str, dic
             if phase.name in measured and base in measured[phase.name]:
                 running += measured[phase.name][base].mean_g
                 bags.append((phase.end_s, running))
-        out[key]["validation"] = _img(figures.validation_figure(result.validation), "simulated against measured")
-        out[key]["cumulative"] = _img(figures.cumulative_figure(art["traces"][base], cycle.dt_s, bags, base),
+        out[key]["validation"] = svg_img(figures.validation_figure(result.validation), "simulated against measured")
+        out[key]["cumulative"] = svg_img(figures.cumulative_figure(art["traces"][base], cycle.dt_s, bags, base),
                                       "cumulative fuel")
     return out
 
