@@ -9,9 +9,10 @@ bound: no schedule obeying those limits can use less, which gives every
 schedule an optimality gap.
 
 State: (gear, intervals since the last change, capped at the dwell). Cost
-per interval: that gear's fuel. One forward pass with argmin bookkeeping and
-one backward pass to recover the sequence; the sequence is re-simulated with
-the ordinary kernel to confirm its fuel.
+per interval: that gear's fuel. One forward pass over the intervals, each step
+vectorised over the gears and dwell states, with argmin bookkeeping, and one
+backward pass to recover the sequence; the sequence is re-simulated with the
+ordinary kernel to confirm its fuel.
 """
 
 from __future__ import annotations
@@ -42,74 +43,90 @@ class DpParams(BaseModel):
 
 
 def optimal_gears(setting: SearchSetting, min_dwell_s: float) -> np.ndarray:
-    """The fuel-optimal gear per interval under the limits (0 where de-clutched)."""
+    """The fuel-optimal gear per interval under the limits (0 where de-clutched).
+
+    One step per interval, vectorised over the gears and dwell states: the states within the
+    dwell only age (a shift of the value table), the free state either stays free or is reached
+    from the last dwell state, and a change starts from any other gear's free state. Ties go the
+    same way as a plain loop over the states (stay before change, lower gear first), so the
+    sequence is the same as that of the reference loop in the tests, interval for interval.
+    """
     f = setting.fields
     n, gears = f.intervals, f.gear_count
     dwell = max(1, int(round(min_dwell_s / f.dt_s)))
-    forced = setting.baseline_sequence.declutched
+    free = dwell - 1
+    forced = np.asarray(setting.baseline_sequence.declutched, dtype=bool)
     cost = f.fuel_rate_kg_s[1:] * f.dt_s
     allowed = ~f.infeasible[1:]
     if setting.min_torque_reserve_nm is not None:
         allowed &= ~(f.traction[None, :] & (np.nan_to_num(f.reserve_nm[1:], nan=np.inf) < setting.min_torque_reserve_nm))
     # Intervals no gear can drive within the limits (the trace asks more than the vehicle has) must still be
     # crossed: they cost a penalty far above any fuel, so the DP first minimises their number, then fuel.
-    cost = np.where(allowed, cost, cost + INFEASIBLE_PENALTY_KG)
+    cost = np.ascontiguousarray(np.where(allowed, cost, cost + INFEASIBLE_PENALTY_KG).T)  # (n, gears)
     post_ok = f.geared_speed_rad_s[1:] >= setting.min_post_upshift_rad_s - 1e-9
-    up = np.triu(np.ones((gears, gears), bool), k=1)  # up[a, b]: b > a
+    # Cost of changing from gear a to gear b: never to the same gear; upshifts only into a gear whose
+    # post-upshift speed is allowed. One matrix per pattern of allowed gears (at most 2^gears).
+    bits = 1 << np.arange(gears)
+    pattern = (bits @ post_ok.astype(np.int64)).tolist()
+    up = np.triu(np.ones((gears, gears), bool), k=1)
     same = np.eye(gears, dtype=bool)
+    change_cost = {p: np.where(same | (up & ((p & bits) == 0)[None, :]), np.inf, 0.0) for p in set(pattern)}
 
+    source = np.zeros((n, gears), dtype=np.int8)  # the gear a change into each gear comes from
+    stayed = np.zeros((n, gears), dtype=bool)  # the free state was free before (dwell 1: no change)
+    resumed = np.full(n, -1, dtype=np.int64)  # after de-clutched intervals: the state the cycle resumes from
     value = np.zeros((gears, dwell))
-    pred_g = np.full((n, gears, dwell), -1, dtype=np.int16)
-    pred_c = np.full((n, gears, dwell), -1, dtype=np.int16)
+    new = np.empty((gears, dwell))
+    columns = np.arange(gears)
     restart = True
-    free = dwell - 1
     for t in range(n):
         if forced[t]:
             restart = True
             continue
-        c = cost[:, t]
-        new = np.full((gears, dwell), np.inf)
+        c = cost[t]
         if restart:
             flat = int(np.argmin(value))
-            base = value.flat[flat]
-            new[:, free] = base + c
-            pred_g[t, :, free] = flat // dwell
-            pred_c[t, :, free] = flat % dwell
+            new.fill(np.inf)
+            new[:, free] = value.flat[flat] + c
+            resumed[t] = flat
             restart = False
         else:
-            # Stay in the gear: the counter advances, capped at "free".
-            for k in range(dwell):
-                target = min(k + 1, free)
-                better = value[:, k] < new[:, target]
-                new[better, target] = value[better, k]
-                pred_g[t, better, target] = np.flatnonzero(better)
-                pred_c[t, better, target] = k
-            # Change gear, only from a free state; upshifts need the post-upshift speed.
-            m = value[:, free][:, None] + np.where(same | (up & ~post_ok[None, :, t]), np.inf, 0.0)
-            src = np.argmin(m, axis=0)
-            best = m[src, np.arange(gears)]
-            better = best < new[:, 0]
-            new[better, 0] = best[better]
-            pred_g[t, better, 0] = src[better]
-            pred_c[t, better, 0] = free
+            m = value[:, free][:, None] + change_cost[pattern[t]]
+            src = m.argmin(axis=0)
+            best = m[src, columns]
+            source[t] = src
+            if free:
+                new[:, 1:free] = value[:, :free - 1]
+                keep = value[:, free] < value[:, free - 1]
+                new[:, free] = np.where(keep, value[:, free], value[:, free - 1])
+                new[:, 0] = best
+            else:
+                keep = ~(best < value[:, 0])
+                new[:, 0] = np.where(keep, value[:, 0], best)
+            stayed[t] = keep
             new += c[:, None]
-        if not np.isfinite(new).any():
+        if new.min() == np.inf:
             time = f.cycle.time_s[t]
             raise UserError(f"no gear sequence can reach t = {time:g} s of {f.cycle.name} within the limits "
                             f"(every change is blocked)", hint="relax constraints.min_post_upshift_rpm")
-        value = new
+        value, new = new, value
 
     sequence = np.zeros(n, dtype=np.int8)
-    flat = int(np.argmin(value))
-    g, k = flat // dwell, flat % dwell
+    g, k = divmod(int(np.argmin(value)), dwell)
     for t in range(n - 1, -1, -1):
         if forced[t]:
             continue
         sequence[t] = g + 1
-        g, k = int(pred_g[t, g, k]), int(pred_c[t, g, k])
-        if g < 0:
-            # Start of the cycle: nothing before.
-            g, k = 0, 0
+        if resumed[t] >= 0:
+            g, k = divmod(int(resumed[t]), dwell)
+        elif k == free and stayed[t, g]:
+            pass  # free before as well
+        elif k == free and free:
+            k = free - 1
+        elif k == free or k == 0:
+            g, k = int(source[t, g]), free
+        else:
+            k -= 1
     return sequence
 
 
