@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable, Iterable, Iterator, Sequence
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
@@ -26,7 +27,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..errors import UserError
 from ..units import KMH_PER_M_S
-from .common import SearchSetting, found, rising, simulate_thresholds
+from .common import RISING_TOLERANCE_M_S, SearchSetting, found, simulate_thresholds
 from .outcome import FineGridResult, GridSearchResult
 from .pareto import pareto_indices
 
@@ -125,9 +126,115 @@ def evaluate_block(problem, tables, pair, candidates: list[np.ndarray], flat: np
 
 REJECTION_KEYS = ("not_rising", "post_upshift_speed", "infeasible_samples", "torque_reserve")
 KEPT_KEYS = ("index", "fuel", "reserve", "post", "minres")
-CACHE_BLOCK = 1 << 13
-"""Schedules evaluated at once inside a block: on a 2-core machine a slice of 2^13 schedules runs about
-1.8 times faster per schedule than a block of 2^20, because its temporaries stay in the cache."""
+TAIL_LIMIT = 1 << 18
+"""Most schedules one tail table covers (it holds about a dozen arrays of this length)."""
+MIN_TAIL = 1 << 12
+"""Fewest schedules a tail covers where the grid allows: below, numpy's cost per call dominates."""
+
+
+def tail_split(shape: tuple[int, ...], schedules: int) -> int:
+    """First switch of the tail for a block of ``schedules``: the longest suffix of ``shape`` whose
+    combinations stay within max(MIN_TAIL, schedules) and TAIL_LIMIT (at least the last switch)."""
+    limit = min(TAIL_LIMIT, max(MIN_TAIL, schedules))
+    split, size = len(shape) - 1, shape[-1]
+    while split > 0 and size * shape[split - 1] <= limit:
+        split -= 1
+        size *= shape[split]
+    return split
+
+
+def rising_pair(candidates: list[np.ndarray], k: int, hysteresis_m_s: float) -> np.ndarray:
+    """``[i, j]``: candidate i of switch k and candidate j of switch k+1 rise by more than the hysteresis
+    (the comparison of :func:`~gsi_assess.search.common.rising`)."""
+    return candidates[k + 1][None, :] - hysteresis_m_s > candidates[k][:, None] + RISING_TOLERANCE_M_S
+
+
+class TailTable:
+    """The terms of switches ``split``…K−1 for every combination of their candidates (C order), with the
+    tallies and buckets :func:`screen_block` needs. Row = candidate of switch ``split``."""
+
+    def __init__(self, tables, pair, candidates, hysteresis_m_s: float, split: int, limit_post_rad_s: float,
+                 limit_reserve_nm: float | None) -> None:
+        k_count = len(candidates)
+        dims = tuple(len(c) for c in candidates[split:])
+        grids = np.indices(dims).reshape(len(dims), -1)
+        self.size, self.rows, self.row = grids.shape[1], dims[0], grids[0]
+        self.fuel = [tables[k].fuel_kg_by_phase[grids[k - split]] for k in range(split, k_count)]
+        """Fuel per phase [kg] of each tail switch, in switch order (summed in that order)."""
+        self.reserve = [tables[k].reserve_sum_nm_intervals[grids[k - split]] for k in range(split, k_count)]
+        infeasible = np.zeros(self.size, np.int64)
+        post = np.full(self.size, np.inf)
+        rising = np.ones(self.size, bool)
+        minres = pair[0][0, grids[0]] if split == 0 else np.full(self.size, np.inf)
+        for k in range(split, k_count):
+            i = grids[k - split]
+            infeasible += tables[k].infeasible[i]
+            post = np.minimum(post, tables[k].post_upshift_rad_s[i])
+            if k > split:
+                j = grids[k - split - 1]
+                rising &= rising_pair(candidates, k - 1, hysteresis_m_s)[j, i]
+                minres = np.minimum(minres, pair[k][j, i])  # the gear between switches k−1 and k
+        self.minres = np.minimum(minres, pair[k_count][grids[-1], 0])  # top gear
+        self.infeasible, self.post, self.rising = infeasible, post, rising
+        self.post_ok = post >= limit_post_rad_s - 1e-9
+        self.reserve_ok = np.ones(self.size, bool) if limit_reserve_nm is None else self.minres >= limit_reserve_nm
+        self.rising_per_row = np.bincount(self.row, weights=rising, minlength=self.rows).astype(np.int64)
+        self.reserve_per_row = np.bincount(self.row, weights=self.reserve_ok, minlength=self.rows).astype(np.int64)
+        self.post_count = int(np.count_nonzero(self.post_ok))
+        values, counts = np.unique(infeasible, return_counts=True)
+        self.infeasible_count = dict(zip(values.tolist(), counts.tolist()))
+        # Positions passing every test the tail alone decides, by infeasible count (in rising order).
+        passing = np.flatnonzero(rising & self.post_ok & self.reserve_ok)
+        by_count = passing[np.argsort(infeasible[passing], kind="stable")]
+        keys, starts = np.unique(infeasible[by_count], return_index=True)
+        ends = np.r_[starts[1:], len(by_count)]
+        self.buckets = {int(v): by_count[a:b] for v, a, b in zip(keys.tolist(), starts.tolist(), ends.tolist())}
+
+
+_TAILS: list = []
+"""The last tail table built in this process, with what it was built from (blocks of one grid share it)."""
+
+
+def _tail_table(problem, tables, pair, candidates, hysteresis_m_s, split, limit_post_rad_s, limit_reserve_nm):
+    key = (split, hysteresis_m_s, limit_post_rad_s, limit_reserve_nm)
+    for owner, built_key, tail in _TAILS:
+        if owner[0] is tables and owner[1] is pair and owner[2] is candidates and built_key == key:
+            return tail
+    tail = TailTable(tables, pair, candidates, hysteresis_m_s, split, limit_post_rad_s, limit_reserve_nm)
+    _TAILS[:] = [((tables, pair, candidates), key, tail)]
+    return tail
+
+
+@dataclass(frozen=True)
+class _Head:
+    """Terms of the head switches of one schedule prefix (summed in switch order)."""
+
+    fuel: np.ndarray | None
+    reserve: float | None
+    infeasible: int
+    post: float
+    rising: bool
+    minres: float
+    last: int
+    """Candidate of the last head switch."""
+
+
+def _head_terms(problem, tables, pair, candidates, hysteresis_m_s, head_shape, head: int) -> _Head:
+    idx = np.unravel_index(head, head_shape) if head_shape else ()
+    fuel = reserve = None
+    infeasible = problem.constant_infeasible
+    post, rising_ok = np.inf, True
+    minres = pair[0][0, idx[0]] if head_shape else np.inf
+    for k, i in enumerate(idx):
+        fuel = tables[k].fuel_kg_by_phase[i] if fuel is None else fuel + tables[k].fuel_kg_by_phase[i]
+        r = tables[k].reserve_sum_nm_intervals[i]
+        reserve = r if reserve is None else reserve + r
+        infeasible += int(tables[k].infeasible[i])
+        post = min(post, tables[k].post_upshift_rad_s[i])
+        if k:
+            rising_ok = rising_ok and bool(rising_pair(candidates, k - 1, hysteresis_m_s)[idx[k - 1], i])
+            minres = min(minres, pair[k][idx[k - 1], i])
+    return _Head(fuel, reserve, infeasible, post, rising_ok, minres, int(idx[-1]) if head_shape else 0)
 
 MapBlocks = Callable[[Callable[..., Any], tuple, Sequence[tuple[int, int]]], Iterable[Any]]
 """``map_blocks(func, shared, spans)``: yields ``func(*shared, np.arange(start, stop))`` for each
@@ -137,24 +244,78 @@ e.g., on a Dask cluster (:class:`gsi_assess.fleet.grid.DaskBlockMapper`)."""
 
 def screen_block(problem, tables, pair, candidates, hysteresis_m_s: float, limit_post_rad_s: float,
                  limit_reserve_nm: float | None, flat: np.ndarray) -> dict[str, Any]:
-    """Evaluate the grid schedules ``flat`` and keep those that meet every constraint.
+    """Evaluate the grid schedules ``flat`` (rising flat indices) and keep those that meet every constraint.
 
     Returns the rejection counts per constraint, the number viable, and the flat index, fuel per
     phase [kg], mean and minimum torque reserve [N·m] and post-upshift speed [rad/s] of the viable
-    ones (in the order of ``flat``): the body of ``run_grid``'s loop. ``flat`` is evaluated in
-    slices of :data:`CACHE_BLOCK` schedules, whose temporaries stay in the core's cache; slicing
-    changes nothing in the result.
+    ones (in the order of ``flat``): the body of ``run_grid``'s loop.
+
+    The schedules are split into a head (the first switches) and a tail (the others, :class:`TailTable`):
+    every tail term is a table over the tail's combinations, built once per grid and process. Each
+    head then adds its own terms to the whole tail at once: the counts come from the tail's tallies,
+    the viable schedules from the tail positions that pass every tail-only test, bucketed by their
+    infeasible count. Only the viable schedules' fuel is summed, in the same order as
+    :func:`evaluate_block` (the plain per-schedule evaluation the tests compare with), so every number
+    is bit for bit the same.
     """
-    slices = [flat[i:i + CACHE_BLOCK] for i in range(0, len(flat), CACHE_BLOCK)] or [flat]
-    parts = [_screen(problem, tables, pair, candidates, hysteresis_m_s, limit_post_rad_s, limit_reserve_nm, part)
-             for part in slices]
-    if len(parts) == 1:
-        return parts[0]
-    return {
-        "rejected": {key: sum(p["rejected"][key] for p in parts) for key in REJECTION_KEYS},
-        "viable": sum(p["viable"] for p in parts),
-        **{key: np.concatenate([p[key] for p in parts]) for key in KEPT_KEYS},
-    }
+    shape = tuple(len(c) for c in candidates)
+    flat = np.asarray(flat, dtype=np.int64)
+    split = tail_split(shape, len(flat))
+    tail = _tail_table(problem, tables, pair, candidates, hysteresis_m_s, split, limit_post_rad_s, limit_reserve_nm)
+    counts = dict.fromkeys(REJECTION_KEYS, 0)
+    kept: dict[str, list] = {key: [] for key in KEPT_KEYS}
+    heads = flat // tail.size
+    bounds = np.flatnonzero(np.r_[True, heads[1:] != heads[:-1], True]) if len(flat) else np.zeros(1, np.int64)
+    traction = max(problem.traction_intervals, 1)
+    link = rising_pair(candidates, split - 1, hysteresis_m_s) if split else None
+    for a, b in zip(bounds[:-1].tolist(), bounds[1:].tolist()):
+        head = int(heads[a])
+        h = _head_terms(problem, tables, pair, candidates, hysteresis_m_s, shape[:split], head)
+        if split:
+            row_rising = link[h.last] & h.rising
+            row_minres = np.minimum(pair[split][h.last], h.minres)
+        else:
+            row_rising = np.ones(tail.rows, bool)
+            row_minres = np.full(tail.rows, np.inf)
+        row_reserve = np.ones(tail.rows, bool) if limit_reserve_nm is None else row_minres >= limit_reserve_nm
+        head_post_ok = h.post >= limit_post_rad_s - 1e-9
+        n = b - a
+        if n == tail.size:  # a whole tail: counts from its tallies, the viable from its buckets
+            counts["not_rising"] += n - int(tail.rising_per_row[row_rising].sum())
+            counts["post_upshift_speed"] += n - (tail.post_count if head_post_ok else 0)
+            counts["infeasible_samples"] += n - tail.infeasible_count.get(-h.infeasible, 0)
+            if limit_reserve_nm is not None:
+                counts["torque_reserve"] += n - int(tail.reserve_per_row[row_reserve].sum())
+            bucket = tail.buckets.get(-h.infeasible) if head_post_ok else None
+            if bucket is None:
+                continue
+            at = bucket[(row_rising & row_reserve)[tail.row[bucket]]]
+        else:  # part of a tail (at a block's ends): every schedule tested
+            r = flat[a:b] - head * tail.size
+            ok_rising = tail.rising[r] & row_rising[tail.row[r]]
+            ok_post = tail.post_ok[r] & head_post_ok
+            ok_feasible = tail.infeasible[r] == -h.infeasible
+            ok_reserve = tail.reserve_ok[r] & row_reserve[tail.row[r]]
+            counts["not_rising"] += n - int(np.count_nonzero(ok_rising))
+            counts["post_upshift_speed"] += n - int(np.count_nonzero(ok_post))
+            counts["infeasible_samples"] += n - int(np.count_nonzero(ok_feasible))
+            if limit_reserve_nm is not None:
+                counts["torque_reserve"] += n - int(np.count_nonzero(ok_reserve))
+            at = r[ok_rising & ok_post & ok_feasible & ok_reserve]
+        if len(at) == 0:
+            continue
+        fuel, reserve = h.fuel, h.reserve
+        for part_fuel, part_reserve in zip(tail.fuel, tail.reserve):
+            fuel = part_fuel[at] if fuel is None else fuel + part_fuel[at]
+            reserve = part_reserve[at] if reserve is None else reserve + part_reserve[at]
+        kept["index"].append(head * tail.size + at)
+        kept["fuel"].append(problem.constant_fuel_kg_by_phase[None, :] + fuel)
+        kept["reserve"].append((problem.constant_reserve_sum + reserve) / traction)
+        kept["post"].append(np.minimum(tail.post[at], h.post))
+        kept["minres"].append(np.minimum(tail.minres[at], row_minres[tail.row[at]]))
+    empty = {"index": np.zeros(0, np.int64), "fuel": np.zeros((0, problem.phase_count))}
+    out = {key: np.concatenate(v) if v else empty.get(key, np.zeros(0)) for key, v in kept.items()}
+    return {"rejected": counts, "viable": len(out["index"]), **out}
 
 
 def reduce_block(problem, tables, pair, candidates, hysteresis_m_s: float, limit_post_rad_s: float,
@@ -174,27 +335,8 @@ def reduce_block(problem, tables, pair, candidates, hysteresis_m_s: float, limit
     fuel_total = block["fuel"].sum(axis=1)
     keep = np.zeros(block["viable"], bool)
     keep[pareto_indices(fuel_total, block["reserve"])] = True
-    keep[int(np.lexsort((block["index"], fuel_total))[0])] = True
+    keep[int(np.argmin(fuel_total))] = True  # the first of equal fuels: indices rise within a block
     return {**block, **{key: block[key][keep] for key in KEPT_KEYS}}
-
-
-def _screen(problem, tables, pair, candidates, hysteresis_m_s, limit_post_rad_s, limit_reserve_nm, flat):
-    block = evaluate_block(problem, tables, pair, candidates, flat)
-    ok_rising = rising(block["upshift_m_s"], hysteresis_m_s)
-    ok_post = block["post"] >= limit_post_rad_s - 1e-9
-    ok_feasible = block["infeasible"] == 0
-    ok_reserve = np.ones(len(flat), bool) if limit_reserve_nm is None else block["min_reserve"] >= limit_reserve_nm
-    ok = ok_rising & ok_post & ok_feasible & ok_reserve
-    return {
-        "rejected": {"not_rising": int((~ok_rising).sum()), "post_upshift_speed": int((~ok_post).sum()),
-                     "infeasible_samples": int((~ok_feasible).sum()), "torque_reserve": int((~ok_reserve).sum())},
-        "viable": int(ok.sum()),
-        "index": flat[ok],
-        "fuel": block["fuel"][ok],
-        "reserve": block["mean_reserve"][ok],
-        "post": block["post"][ok],
-        "minres": block["min_reserve"][ok],
-    }
 
 
 def block_spans(total: int, block_size: int) -> list[tuple[int, int]]:
@@ -275,7 +417,7 @@ def run_grid(setting: SearchSetting, params: GridParams, field: str = "search", 
         u = np.array([candidates[k][idx[k]] for k in range(k_count)])
         return found(setting, u, fuel[i], reserve[i], post[i], minres[i])
 
-    best_i = int(np.lexsort((index, fuel_total))[0])
+    best_i = int(np.argmin(fuel_total))  # the first of equal fuels: the kept indices rise
     front = pareto_indices(fuel_total, reserve)
     fine = run_fine_grid(setting, problem, params, candidates, float(fuel_total[best_i])) \
         if params.fine_step_kmh else None
