@@ -46,7 +46,14 @@ def cmd_run(args) -> int:
     print(safe(f"wrote {len(outcome.files)} file(s) to {outcome.outdir}:"))
     for path in outcome.files:
         print(safe(f"  {path}"))
+    _print_warnings(result.warnings)
     return EXIT_OK
+
+
+def _print_warnings(found) -> None:
+    """The assessment's caveats (results.json ``warnings``), one line each on stderr."""
+    for w in found:
+        print(clean_text(f"gsi-assess: warning: [{w.code}] {w.message}"), file=sys.stderr)
 
 
 def cmd_validate(args) -> int:
@@ -58,6 +65,7 @@ def cmd_validate(args) -> int:
     files = [p for _, _, p in plan.context.inputs]
     print(clean_text(f"{loaded.path}: valid dossier (format version {loaded.dossier.format_version}); "
           f"{len(plan.schedules)} schedules, {len(plan.cycles)} cycle(s), {len(files)} further input file(s) checked"))
+    _print_warnings(plan.warnings)
     return EXIT_OK
 
 

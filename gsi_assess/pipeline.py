@@ -47,6 +47,7 @@ from .simulate import evaluate, gear_fields, shift_events, trace
 from .uncertainty.assess import assess_uncertainty
 from .units import G_PER_KG, M_PER_KM, rad_s_to_rpm
 from .validation import validate
+from .plausibility import model_checks, result_checks, road_load_checks
 from .validity import check_vehicle_full_load, domain_shares, judge_shares, unknown_domain_warning
 
 DEPENDENCIES = ("numpy", "scipy", "pandas", "pydantic", "pluggy", "PyYAML", "Jinja2", "matplotlib", "weasyprint",
@@ -136,6 +137,7 @@ def _resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
             raise ctx.error("an inline vehicle needs a `model` section", field="vehicle",
                             hint="add `model:` with a backend and its coefficients")
     check_vehicle_full_load(loaded, ctx, vehicle_section)
+    input_warnings = road_load_checks(loaded, vehicle_section)
     vehicle = vehicle_section.to_vehicle()
     ctx.vehicle = vehicle
     ctx.vehicle_section = vehicle_section
@@ -149,7 +151,7 @@ def _resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
 
     plan = Plan(loaded=loaded, registry=registry, context=ctx, vehicle_section=vehicle_section,
                 vehicle_origin=origin, vehicle=vehicle, model=model, model_backend=backend_name,
-                model_domain=validity_domain(model))
+                model_domain=validity_domain(model), warnings=input_warnings + model_checks(model, vehicle))
     _refuse_cold_start_without_a_model(plan)
 
     schedule_names = [sel.name for sel in d.schedules]
@@ -602,6 +604,7 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         validity=_validity_summary(plan, cycles),
         warnings=warnings,
     )
+    result.warnings.extend(result_checks(result, plan, artefacts))
     return result, artefacts
 
 

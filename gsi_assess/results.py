@@ -84,8 +84,8 @@ class ResultWarning(Out):
     message: str = Field(description="What was found, in one sentence, with the figure.")
     value: float | None = Field(None, description="The figure, in `unit`.")
     unit: str = Field("", description="Unit of `value` and `expected`.")
-    expected: list[float] | None = Field(None, description="Plausible (or permitted) range [low, high] of the "
-                                                           "figure, in `unit`.")
+    expected: list[float | None] | None = Field(None, description="Plausible (or permitted) range [low, high] of "
+                                                                  "the figure, in `unit`; None for an open end.")
     basis: str = Field("", description="The physics or source the check rests on.")
 
 

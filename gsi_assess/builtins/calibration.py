@@ -74,7 +74,7 @@ def build_lookup(params: LookupParams, vehicle, context):
     idle = None if params.idle_fuel_g_s is None else params.idle_fuel_g_s / G_PER_KG
     source = params.source or (fuel_map.provenance[0] if fuel_map.provenance else f"fuel map {params.file}")
     return LookupModel.for_vehicle(fuel_map, vehicle, idle_fuel_rate_kg_s=idle, full_load=full_load, source=source,
-                                   driveline_efficiency=params.driveline_efficiency)
+                                   driveline_efficiency=params.driveline_efficiency, map_file=params.file)
 
 
 class RampCalibrationParams(BaseModel):

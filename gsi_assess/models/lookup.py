@@ -44,6 +44,28 @@ from .validity import MapDomain
 MAP_COLUMNS = ("speed_rpm", "torque_Nm", "fuel_g_s")
 FULL_LOAD_COLUMNS = ("speed_rpm", "torque_Nm")
 
+MIN_PEAK_FUEL_G_S = 0.05
+"""A fuel map whose largest value is below this [g/s] is taken for kg/s (a light-duty engine idles at about
+0.1 g/s and burns several g/s at full load)."""
+
+UNIT_LOOKALIKES = {
+    # column named in another unit → (the column it stands for, how to convert); matched case-insensitively.
+    "fuel_g_h": ("fuel_g_s", "fuel flow must be in g/s: divide g/h by 3600 and name the column fuel_g_s"),
+    "fuel_kg_h": ("fuel_g_s", "fuel flow must be in g/s: divide kg/h by 3.6 and name the column fuel_g_s"),
+    "fuel_kg_s": ("fuel_g_s", "fuel flow must be in g/s: multiply kg/s by 1000 and name the column fuel_g_s"),
+    "fuel_mg_s": ("fuel_g_s", "fuel flow must be in g/s: divide mg/s by 1000 and name the column fuel_g_s"),
+    "fuel_g_min": ("fuel_g_s", "fuel flow must be in g/s: divide g/min by 60 and name the column fuel_g_s"),
+    "fuel_l_h": ("fuel_g_s", "fuel flow must be a mass flow in g/s: multiply l/h by the fuel's density [kg/l], "
+                             "divide by 3.6 and name the column fuel_g_s"),
+    "speed_rad_s": ("speed_rpm", "engine speed must be in rpm: multiply rad/s by 9.5493 and name the column "
+                                 "speed_rpm"),
+    "speed_rps": ("speed_rpm", "engine speed must be in rpm: multiply rev/s by 60 and name the column speed_rpm"),
+    "torque_knm": ("torque_Nm", "torque must be in N·m: multiply kN·m by 1000 and name the column torque_Nm"),
+    "torque_lbft": ("torque_Nm", "torque must be in N·m: multiply lbf·ft by 1.35582 and name the column torque_Nm"),
+    "torque_ftlb": ("torque_Nm", "torque must be in N·m: multiply lbf·ft by 1.35582 and name the column torque_Nm"),
+}
+"""Columns whose name says they hold a quantity in another unit: a unit mistake, not a missing column."""
+
 
 @dataclass(frozen=True, eq=False)
 class FuelMap:
@@ -110,6 +132,12 @@ def _read_csv(path: Path, columns: tuple[str, ...], what: str) -> tuple[list[str
         raise UserError(f"{what} has no header row", file=source, hint=f"name the columns {','.join(columns)}")
     names = {n.lower(): j for j, n in enumerate(header[1])}
     missing = [c for c in columns if c.lower() not in names]
+    wrong_unit = [n for n in header[1] if n.lower() in UNIT_LOOKALIKES and UNIT_LOOKALIKES[n.lower()][0] in missing]
+    if wrong_unit:
+        col = wrong_unit[0]
+        needed, hint = UNIT_LOOKALIKES[col.lower()]
+        raise UserError(f"{what}: column {col!r} is in a unit gsi-assess does not read; it needs {needed}",
+                        file=source, line=header[0], field=col, hint=hint)
     if missing:
         raise UserError(f"{what}: missing column(s) {', '.join(missing)}", file=source, line=header[0],
                         field=missing[0], hint=f"the header must name {','.join(columns)}")
@@ -149,6 +177,10 @@ def read_fuel_map(path: str | Path) -> FuelMap:
     if fuel.max() > 40.0:
         raise UserError(f"fuel_g_s reaches {fuel.max():g}: that looks like g/h, not g/s", file=source,
                         line=lines[int(np.argmax(fuel))], field="fuel_g_s", hint="divide g/h by 3600")
+    if 0 < fuel.max() < MIN_PEAK_FUEL_G_S:
+        # A light-duty engine at full load burns 2–10 g/s; a map topping out at a few mg/s is in kg/s.
+        raise UserError(f"fuel_g_s never exceeds {fuel.max():g}: that looks like kg/s, not g/s", file=source,
+                        line=lines[int(np.argmax(fuel))], field="fuel_g_s", hint="multiply kg/s by 1000")
     speeds, torques = np.unique(rpm), np.unique(torque)
     if len(speeds) < 2 or len(torques) < 2:
         raise UserError(f"the grid needs at least 2 engine speeds and 2 torques, got {len(speeds)} × {len(torques)}",
@@ -265,6 +297,8 @@ class LookupModel:
     source: str = ""
     driveline_efficiency: float | None = None
     """For a map in brake (crankshaft) torque: net torque / brake torque [-]; None for a net-torque map."""
+    map_file: str | None = None
+    """The file the map was read from (named in plausibility warnings), if any."""
     backend: str = "lookup"
     _interp: RegularGridInterpolator = field(init=False, repr=False, compare=False)
 
@@ -274,7 +308,7 @@ class LookupModel:
     @classmethod
     def for_vehicle(cls, fuel_map: FuelMap, vehicle, *, idle_fuel_rate_kg_s: float | None = None,
                     full_load: FullLoadCurve | None = None, source: str = "",
-                    driveline_efficiency: float | None = None) -> "LookupModel":
+                    driveline_efficiency: float | None = None, map_file: str | None = None) -> "LookupModel":
         """The model of ``vehicle`` with ``fuel_map``; idle fuelling default: the map at idle speed, zero torque.
 
         :param full_load: on the map's torque basis (brake torque when ``driveline_efficiency`` is given).
@@ -288,7 +322,7 @@ class LookupModel:
                                                             for g in range(1, vehicle.gear_count + 1)),
                    wheel_radius_m=vehicle.wheel_radius_m, idle_fuel_rate_kg_s=idle_fuel_rate_kg_s,
                    full_load=full_load if full_load is not None else vehicle.full_load, source=source,
-                   driveline_efficiency=driveline_efficiency)
+                   driveline_efficiency=driveline_efficiency, map_file=map_file)
 
     def map_torque_nm(self, net_torque_nm) -> np.ndarray:
         """The map's torque coordinate [N·m] for a net engine torque [N·m]: itself, or brake torque T/η."""
