@@ -31,8 +31,9 @@ def _registry():
 # ------------------------------------------------------------------ commands
 def cmd_run(args) -> int:
     from .pipeline import run_assessment
+    from .settings_cli import from_args
 
-    outcome = run_assessment(args.dossier, outdir=args.output, registry=_registry())
+    outcome = run_assessment(args.dossier, outdir=args.output, registry=_registry(), settings=from_args(args))
     result = outcome.result
     safe = clean_text  # names come from the dossier: no control or bidi character reaches the terminal
     for key, cycle in result.cycles.items():
@@ -66,6 +67,9 @@ def cmd_validate(args) -> int:
     print(clean_text(f"{loaded.path}: valid dossier (format version {loaded.dossier.format_version}); "
           f"{len(plan.schedules)} schedules, {len(plan.cycles)} cycle(s), {len(files)} further input file(s) checked"))
     _print_warnings(plan.warnings)
+    if "pdf" in loaded.dossier.outputs.writers:
+        print("report.pdf will be signed with the key of the authority that runs the assessment "
+              "(--settings FILE or --test-pki DIR), not one named in the dossier")
     return EXIT_OK
 
 
@@ -126,6 +130,10 @@ def cmd_schema(args) -> int:
         from .results import AssessmentResult
 
         schema = AssessmentResult.model_json_schema()
+    elif args.settings:
+        from .settings import settings_json_schema
+
+        schema = settings_json_schema()
     else:
         from .dossier import dossier_json_schema
 
@@ -151,6 +159,9 @@ def _register_core(sub) -> None:
     run.add_argument("dossier", type=Path, help="dossier YAML file")
     run.add_argument("-o", "--output", type=Path, default=None,
                      help="output directory (default: gsi-out/ beside the dossier)")
+    from .settings_cli import add_arguments as add_settings_arguments
+
+    add_settings_arguments(run)
     run.set_defaults(handler=cmd_run)
 
     val = sub.add_parser("validate", help="check a dossier and every file it names, without running",
@@ -173,9 +184,12 @@ def _register_core(sub) -> None:
                      help="print time_s,speed_kmh[,gear] CSV (gear 0 = neutral or clutch disengaged)")
     cyc.set_defaults(handler=cmd_cycle)
 
-    sch = sub.add_parser("schema", help="print the JSON Schema of the dossier (or --results)",
-                         description="Print the JSON Schema of the dossier format or of results.json.")
-    sch.add_argument("--results", action="store_true", help="schema of results.json instead")
+    sch = sub.add_parser("schema", help="print the JSON Schema of the dossier (or --results, --settings)",
+                         description="Print the JSON Schema of the dossier format, of results.json or of the "
+                                     "authority settings file.")
+    which = sch.add_mutually_exclusive_group()
+    which.add_argument("--results", action="store_true", help="schema of results.json instead")
+    which.add_argument("--settings", action="store_true", help="schema of the authority settings file instead")
     sch.set_defaults(handler=cmd_schema)
 
 

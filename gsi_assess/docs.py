@@ -102,6 +102,20 @@ def results_reference() -> str:
     return text.rstrip() + "\n"
 
 
+def settings_reference() -> str:
+    from .settings import AuthoritySettings
+
+    return model_table(AuthoritySettings).rstrip() + "\n"
+
+
+REFERENCES = {
+    "DOSSIER REFERENCE": dossier_reference,
+    "RESULTS REFERENCE": results_reference,
+    "SETTINGS REFERENCE": settings_reference,
+}
+"""The generated sections of README.md, by marker name."""
+
+
 def update_readme(path) -> bool:
     """Rewrite the generated sections of README.md in place; True if anything changed."""
     from pathlib import Path
@@ -109,7 +123,8 @@ def update_readme(path) -> bool:
     path = Path(path)
     text = path.read_text(encoding="utf-8")
     new = text
-    for name, body in (("DOSSIER REFERENCE", dossier_reference()), ("RESULTS REFERENCE", results_reference())):
+    for name, make in REFERENCES.items():
+        body = make()
         begin, end = f"<!-- BEGIN {name} -->\n", f"<!-- END {name} -->"
         start, stop = new.index(begin) + len(begin), new.index(end)
         new = new[:start] + body + new[stop:]
@@ -124,13 +139,12 @@ def main(argv: list[str] | None = None) -> int:
         changed = update_readme(argv[1] if len(argv) > 1 else "README.md")
         print("README updated" if changed else "README already up to date")
         return 0
-    print("<!-- BEGIN DOSSIER REFERENCE -->")
-    print(dossier_reference())
-    print("<!-- END DOSSIER REFERENCE -->")
-    print()
-    print("<!-- BEGIN RESULTS REFERENCE -->")
-    print(results_reference())
-    print("<!-- END RESULTS REFERENCE -->")
+    for k, (name, make) in enumerate(REFERENCES.items()):
+        if k:
+            print()
+        print(f"<!-- BEGIN {name} -->")
+        print(make())
+        print(f"<!-- END {name} -->")
     return 0
 
 

@@ -347,35 +347,11 @@ class StatisticsSection(Strict):
                                                                      "(pooled variance, the study's) or 'welch'.")
 
 
-class SigningSection(Strict):
-    """How report.pdf is signed (PAdES B-B). The key's passphrase never comes from the dossier."""
-
-    test_pki: str | None = Field(None, description="Folder (relative to the dossier) of a TEST root CA and "
-                                                   "signing key, created on first use if absent "
-                                                   "(`gsi-assess keygen`); reports signed with it say so.")
-    pkcs12: str | None = Field(None, description="PKCS#12 file with the authority's key and certificate chain.")
-    key: str | None = Field(None, description="PEM private key (with `certificate`).")
-    certificate: str | None = Field(None, description="PEM signing certificate (with `key`).")
-    chain: list[str] = Field(default_factory=list, description="PEM certificates of the chain up to the root.")
-    passphrase_env: str = Field("GSI_ASSESS_KEY_PASSPHRASE", description="Environment variable holding the "
-                                                                        "key's passphrase (else a prompt on a "
-                                                                        "terminal).")
-    reason: str = Field("GSI efficacy assessment report", description="Reason recorded in the signature.")
-    location: str = Field("", description="Location recorded in the signature (default: assessment.place).")
-
-    @model_validator(mode="after")
-    def _one_key(self):
-        given = [name for name in ("test_pki", "pkcs12", "key") if getattr(self, name)]
-        if len(given) != 1:
-            raise ValueError("give exactly one of test_pki, pkcs12, or key + certificate")
-        if self.key and not self.certificate:
-            raise ValueError("`key` needs `certificate`")
-        return self
-
-
 class Outputs(Strict):
     writers: list[str] = Field(default_factory=lambda: ["json", "html"],
-                               description="Report writers to run (registered plugin names): json, html, pdf.")
+                               description="Report writers to run (registered plugin names): json, html, pdf. "
+                                           "The pdf writer's report is signed with the authority's key "
+                                           "(its settings), never one a dossier names.")
 
     @field_validator("writers")
     @classmethod
@@ -384,7 +360,6 @@ class Outputs(Strict):
             if name in writers[:i]:
                 raise ValueError(f"writer {name!r} is listed twice (second time at writers[{i}])")
         return writers
-    signing: SigningSection | None = Field(None, description="Signature of report.pdf; required by the pdf writer.")
 
 
 def _vehicle_tag(value: Any) -> str:
@@ -499,6 +474,9 @@ def load_dossier(path: str | Path) -> LoadedDossier:
     if not isinstance(document.data, dict):
         raise UserError("a dossier must be a YAML mapping (key: value lines) at the top level", file=path,
                         line=1, hint="start from examples/berlingo/dossier.yaml")
+    from .settings import refuse_signing_in
+
+    refuse_signing_in(document, ("outputs", "signing"), what="dossier")
     dossier = validate(Dossier, document.data, doc=document)
     return LoadedDossier(path=path, document=document, dossier=dossier, sha256=document.sha256)
 

@@ -42,6 +42,7 @@ from .results import (
     UpshiftSpeeds,
     ValiditySummary,
 )
+from .settings import AuthoritySettings
 from .shifting import upshift_speeds_kmh
 from .simulate import evaluate, gear_fields, shift_events, trace
 from .uncertainty.assess import assess_uncertainty
@@ -203,10 +204,6 @@ def _resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
                             field="measurements", hint="add the NEDC (nedc_automatic) to cycles")
         plan.measurements_cycle = nedc_like[0]
 
-    if "pdf" in d.outputs.writers and d.outputs.signing is None:
-        raise ctx.error("the pdf writer signs its report, so it needs outputs.signing",
-                        field=f"outputs.writers[{d.outputs.writers.index('pdf')}]",
-                        hint="add outputs.signing (e.g. test_pki: keys)")
     for i, name in enumerate(d.outputs.writers):
         plan.writers.append((name, registry.entry("report_writer", name, field=f"outputs.writers[{i}]", file=file)))
     return plan
@@ -642,7 +639,8 @@ def default_outdir(dossier_path: Path) -> Path:
     return dossier_path.resolve().parent / "gsi-out"
 
 
-def write_outputs(plan: Plan, result: AssessmentResult, artefacts: dict, outdir: Path) -> list[Path]:
+def write_outputs(plan: Plan, result: AssessmentResult, artefacts: dict, outdir: Path, *, signer=None,
+                  signing=None) -> list[Path]:
     """Run every writer into a staging directory, then move the files into ``outdir``.
 
     Nothing appears in ``outdir`` unless every writer succeeded; a directory we
@@ -653,7 +651,9 @@ def write_outputs(plan: Plan, result: AssessmentResult, artefacts: dict, outdir:
     staging = Path(tempfile.mkdtemp(prefix=".gsi-staging-", dir=outdir))
     try:
         names: list[str] = []
-        shared = {"plan": plan, "artefacts": artefacts}  # writers may cache work here (e.g. figures)
+        # Writers may cache work here (e.g. figures). "signer"/"signing": the authority's loaded key and its
+        # signature settings, for writers that sign.
+        shared = {"plan": plan, "artefacts": artefacts, "signer": signer, "signing": signing}
         for name, writer in plan.writers:
             names.extend(writer.spec.write(result, staging, shared))
         final = []
@@ -671,16 +671,49 @@ def write_outputs(plan: Plan, result: AssessmentResult, artefacts: dict, outdir:
         shutil.rmtree(staging, ignore_errors=True)
 
 
+SIGNING_WRITERS = ("pdf",)
+"""Report writers whose output is signed with the authority's key."""
+
+
+def load_signer_for(plan: Plan, settings: AuthoritySettings | None):
+    """The authority's signer if the dossier asks for a signed report (None if it does not).
+
+    Called before the computation, so a missing key or passphrase stops the run at once.
+
+    :raises UserError: the dossier lists a signing writer but the authority configured no key
+        (naming the writer's field), or the key cannot be loaded.
+    """
+    writers = plan.loaded.dossier.outputs.writers
+    asked = [i for i, name in enumerate(writers) if name in SIGNING_WRITERS]
+    if not asked:
+        return None
+    signing = None if settings is None else settings.signing
+    if signing is None:
+        raise plan.context.error(
+            f"the dossier asks for a signed report ({writers[asked[0]]} writer), but no signing key is configured",
+            field=f"outputs.writers[{asked[0]}]",
+            hint="the authority gives its key with --settings FILE (a `signing` section) or a TEST key with "
+                 "--test-pki DIR")
+    from .signing.authority import load_authority_signer
+
+    return load_authority_signer(signing)
+
+
 def run_assessment(dossier: str | Path, *, outdir: str | Path | None = None, registry: Registry | None = None,
-                   extra_plugins=(), write: bool = True) -> Outcome:
-    """Load, resolve, compute and (optionally) write an assessment."""
+                   extra_plugins=(), write: bool = True, settings: AuthoritySettings | None = None) -> Outcome:
+    """Load, resolve, compute and (optionally) write an assessment.
+
+    :param settings: the authority's settings (signing key); needed to write a signed report.
+    """
     registry = registry or build_registry(extra_plugins)
     loaded = load_dossier(dossier)
     plan = resolve(loaded, registry)
+    signer = load_signer_for(plan, settings) if write else None
     result, artefacts = compute(plan)
     files: list[Path] = []
     target = None
     if write:
         target = Path(outdir) if outdir is not None else default_outdir(loaded.path)
-        files = write_outputs(plan, result, artefacts, target)
+        signing = settings.signing if settings is not None else None
+        files = write_outputs(plan, result, artefacts, target, signer=signer, signing=signing)
     return Outcome(result=result, outdir=target, files=files, artefacts=artefacts)

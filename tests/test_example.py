@@ -66,10 +66,11 @@ def example_run(tmp_path_factory):
 
     from conftest import EXAMPLE
 
-    out = tmp_path_factory.mktemp("example") / "OUT"
+    folder = tmp_path_factory.mktemp("example")
+    out = folder / "OUT"
     printed = io.StringIO()
     with contextlib.redirect_stdout(printed):
-        code = main([str(EXAMPLE), "-o", str(out)])
+        code = main([str(EXAMPLE), "-o", str(out), "--test-pki", str(folder / "test-pki")])
     return code, out, printed.getvalue()
 
 

@@ -348,16 +348,45 @@ def test_fleet_report_edge_cases_render(tmp_path):
 
 def test_fleet_report_is_signed_when_the_fleet_file_asks(tmp_path, client):
     from gsi_assess.fleet import run_batch
+    from gsi_assess.settings import test_pki_settings
     from gsi_assess.signing.verify import extract_attachments, verify_pdf
 
     fleet = small_fleet(tmp_path / "in", 2)
     doc = yaml.safe_load(fleet.read_text(encoding="utf-8"))
-    doc["signing"] = {"test_pki": "keys", "reason": "fleet assessment (test)"}
+    doc["signed_pdf"] = True
     fleet.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
-    outcome = run_batch([fleet], outdir=tmp_path / "out", client=client, progress=None)
+    settings = test_pki_settings(tmp_path / "authority-pki")
+    outcome = run_batch([fleet], outdir=tmp_path / "out", client=client, progress=None, settings=settings)
     pdf = tmp_path / "out" / "fleet-report.pdf"
     assert outcome.ok and pdf.is_file()
-    report = verify_pdf(pdf, trust_roots=[tmp_path / "in" / "keys" / "root.pem"])
+    report = verify_pdf(pdf, trust_roots=[tmp_path / "authority-pki" / "root.pem"])
     assert report.ok, report.problems
     files = extract_attachments(pdf.read_bytes())
     assert fleet.name in files and "fleet-summary.csv" in files
+
+
+def test_a_signed_fleet_report_without_a_configured_key_is_refused_before_any_work(tmp_path, client):
+    from gsi_assess.errors import UserError
+    from gsi_assess.fleet import run_batch
+
+    fleet = small_fleet(tmp_path / "in", 1)
+    doc = yaml.safe_load(fleet.read_text(encoding="utf-8"))
+    doc["signed_pdf"] = True
+    fleet.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    with pytest.raises(UserError, match="signed_pdf.*no signing key is configured"):
+        run_batch([fleet], outdir=tmp_path / "out", client=client, progress=None)
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_fleet_file_cannot_name_the_signing_key(tmp_path, client):
+    from gsi_assess.errors import UserError
+    from gsi_assess.fleet import run_batch
+
+    fleet = small_fleet(tmp_path / "in", 1)
+    doc = yaml.safe_load(fleet.read_text(encoding="utf-8"))
+    doc["signing"] = {"test_pki": str(tmp_path / "planted")}
+    fleet.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    with pytest.raises(UserError, match="`signing` is not accepted") as info:
+        run_batch([fleet], outdir=tmp_path / "out", client=client, progress=None)
+    assert info.value.field == "signing" and info.value.line is not None
+    assert not (tmp_path / "planted").exists() and not (tmp_path / "out").exists()

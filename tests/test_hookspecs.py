@@ -43,8 +43,9 @@ def _between(text, name):
 
 def test_readme_references_are_generated_from_the_models():
     from conftest import REPO
-    from gsi_assess.docs import dossier_reference, results_reference
+    from gsi_assess.docs import dossier_reference, results_reference, settings_reference
 
     readme = (REPO / "README.md").read_text(encoding="utf-8")
     assert _between(readme, "DOSSIER REFERENCE") == dossier_reference(), "run python -m gsi_assess.docs"
     assert _between(readme, "RESULTS REFERENCE") == results_reference(), "run python -m gsi_assess.docs"
+    assert _between(readme, "SETTINGS REFERENCE") == settings_reference(), "run python -m gsi_assess.docs"

@@ -71,7 +71,14 @@ def test_a_fifo_given_as_the_dossier_is_refused_without_hanging(tmp_path):
 
 def _run_bad(path: Path, capsys, *extra: str) -> str:
     out_dir = path.parent / "OUT"
-    code = main([str(path), "-o", str(out_dir), *extra])
+    # The authority's TEST key, so that errors found while computing are reached (the key is checked first);
+    # made beforehand, so that the only line on stderr is the error.
+    from gsi_assess.signing.keys import create_test_pki
+
+    pki = path.parent / "authority-test-pki"
+    if not pki.exists():
+        create_test_pki(pki)
+    code = main([str(path), "-o", str(out_dir), "--test-pki", str(pki), *extra])
     err = capsys.readouterr().err
     assert code == 2, err
     assert not out_dir.exists()

@@ -179,7 +179,7 @@ def _fails_with(path, capsys, *needles):
     from gsi_assess.cli import main
 
     out = path.parent / "OUT"
-    assert main([str(path), "-o", str(out)]) == 2
+    assert main([str(path), "-o", str(out), "--test-pki", str(path.parent / "test-pki")]) == 2
     err = capsys.readouterr().err
     assert "Traceback" not in err and not out.exists()
     for needle in needles:

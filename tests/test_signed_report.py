@@ -14,12 +14,17 @@ from gsi_assess.cli import main
 
 @pytest.fixture(scope="module")
 def signed(tmp_path_factory):
+    """The example signed through an authority settings file whose TEST PKI lies, carelessly, inside the
+    dossier's own folder: the worst place for a key, next to the files a report embeds."""
     from conftest import copy_example
 
     folder = tmp_path_factory.mktemp("signed")
     dossier = copy_example(folder)
+    settings = folder / "authority.yaml"
+    settings.write_text("format: gsi-assess-authority-settings\nformat_version: 1\n"
+                        "signing:\n  test_pki: keys\n  reason: GSI efficacy assessment (test)\n", encoding="utf-8")
     with contextlib.redirect_stdout(io.StringIO()):
-        assert main([str(dossier), "-o", str(folder / "OUT")]) == 0
+        assert main([str(dossier), "-o", str(folder / "OUT"), "--settings", str(settings)]) == 0
     return folder / "OUT" / "report.pdf", folder / "keys" / "root.pem"
 
 
@@ -29,9 +34,23 @@ def _verify(capsys, *args):
     return code, out.out + out.err
 
 
-def test_example_creates_its_test_key_on_first_use(signed):
+def test_the_authoritys_test_pki_is_created_on_first_use(signed):
     pdf, root = signed
     assert root.is_file() and (root.parent / "PASSPHRASE-TEST-ONLY.txt").is_file()
+
+
+def test_a_report_signed_through_the_authoritys_settings_carries_no_key_material(signed):
+    from gsi_assess.signing.authority import contains_key_material
+    from gsi_assess.signing.verify import extract_attachments
+
+    pdf, root = signed
+    files = extract_attachments(pdf.read_bytes(), include_manifest=True)
+    recordings = sorted(p.relative_to(pdf.parents[1]).as_posix() for p in (pdf.parents[1] / "dyno").glob("*.csv"))
+    assert sorted(files) == sorted(["dossier.yaml", "results.json", "gsi-assess-manifest.json", *recordings])
+    assert not any(name.startswith(("keys/", "external/")) for name in files)
+    assert all(contains_key_material(data) is None for data in files.values())
+    key_pem = (root.parent / "signer.key.pem").read_bytes()
+    assert key_pem not in pdf.read_bytes() and b"PRIVATE KEY" not in pdf.read_bytes()
 
 
 def test_gsi_assess_verify_accepts_the_example_report(signed, capsys):
@@ -113,7 +132,7 @@ def test_a_step_failing_mid_pipeline_leaves_no_report_files(example_copy, monkey
     text = example_copy.read_text().replace("writers: [json, html, pdf]", "writers: [json, html, boom, pdf]")
     example_copy.write_text(text)
     out = example_copy.parent / "OUT"
-    code = main([str(example_copy), "-o", str(out)])
+    code = main([str(example_copy), "-o", str(out), "--test-pki", str(example_copy.parent / "pki")])
     assert code == 1
     assert "writer exploded half way" in capsys.readouterr().err
     assert not out.exists()
@@ -131,12 +150,12 @@ def test_existing_output_folder_keeps_only_old_files_after_a_failure(example_cop
     assert sorted(p.name for p in out.iterdir()) == ["old.txt"]
 
 
-def test_pdf_without_signing_section_is_refused(example_copy, capsys):
-    text = example_copy.read_text()
-    start = text.index("  signing:")
-    end = text.index("reason: GSI efficacy assessment (example)") + len("reason: GSI efficacy assessment (example)")
-    example_copy.write_text(text[:start] + text[end + 1:])
+def test_pdf_without_a_configured_key_is_refused_before_computing(example_copy, monkeypatch, capsys):
+    import gsi_assess.pipeline as pipeline
+
+    monkeypatch.setattr(pipeline, "compute", lambda plan: pytest.fail("computed before the key was checked"))
     out = example_copy.parent / "OUT"
     assert main([str(example_copy), "-o", str(out)]) == 2
-    assert "outputs.signing" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "outputs.writers[2]" in err and "no signing key is configured" in err and "--test-pki" in err
     assert not out.exists()

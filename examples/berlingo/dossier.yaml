@@ -112,7 +112,4 @@ statistics:
   test: student              # the study's two-tailed unpaired t-test
 
 outputs:
-  writers: [json, html, pdf]
-  signing:
-    test_pki: keys           # TEST CA and key, created here on first use: the report says so
-    reason: GSI efficacy assessment (example)
+  writers: [json, html, pdf]  # pdf: signed with the authority's key (--settings FILE, or --test-pki DIR)

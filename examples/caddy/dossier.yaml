@@ -72,7 +72,4 @@ search:
     min_dwell_s: 1.0
 
 outputs:
-  writers: [json, html, pdf]
-  signing:
-    test_pki: keys           # TEST CA and key, created here on first use: the report says so
-    reason: GSI efficacy assessment (example)
+  writers: [json, html, pdf]  # pdf: signed with the authority's key (--settings FILE, or --test-pki DIR)

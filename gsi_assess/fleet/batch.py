@@ -194,19 +194,20 @@ def _batch_record(outcome_dossiers: list[DossierOutcome], summary: FleetSummary,
 
 
 def write_fleet_outputs(summary: FleetSummary, outdir: Path, record: dict | None = None,
-                        batch: BatchInput | None = None) -> list[Path]:
+                        batch: BatchInput | None = None, signer=None, signing=None) -> list[Path]:
     """Write the fleet summary (CSV, Parquet), the fleet report and the batch record atomically.
 
     Everything is written into a staging folder in ``outdir`` first and moved into place only
-    when all files are complete; on failure nothing is replaced.
+    when all files are complete; on failure nothing is replaced. ``signer`` and ``signing`` (the
+    authority's loaded key and its settings) sign a fleet-report.pdf when the fleet file asks for one.
     """
     outdir.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=".fleet-staging-", dir=outdir))
     try:
         names = write_tables(summary, staging)
         names += write_fleet_html(summary, staging)
-        if batch is not None and batch.fleet is not None and batch.fleet.signing is not None:
-            names += write_fleet_pdf(summary, staging, batch, names)
+        if batch is not None and batch.fleet is not None and batch.fleet.signed_pdf:
+            names += write_fleet_pdf(summary, staging, batch, names, signer, signing)
         if record is not None:
             (staging / BATCH_FILE).write_text(json.dumps(record, indent=2, ensure_ascii=False) + "\n",
                                               encoding="utf-8")
@@ -220,31 +221,46 @@ def write_fleet_outputs(summary: FleetSummary, outdir: Path, record: dict | None
         shutil.rmtree(staging, ignore_errors=True)
 
 
-def write_fleet_pdf(summary: FleetSummary, staging: Path, batch: BatchInput, written: list[str]) -> list[str]:
+def write_fleet_pdf(summary: FleetSummary, staging: Path, batch: BatchInput, written: list[str], signer,
+                    signing) -> list[str]:
     """``fleet-report.pdf``: the fleet report, the fleet file and the summary tables embedded, signed."""
 
-    from ..report.pdf_report import render_and_sign, signer_for
+    from ..report.pdf_report import render_and_sign
     from .report import render_fleet_html
 
     fleet, source = batch.fleet, batch.source
-
-    def resolve(value, field):
-        path = (source.parent / value).resolve()
-        if not path.is_file():
-            raise UserError(f"file {value!r} not found", file=source, field=field,
-                            hint="paths are relative to the fleet file")
-        return path
-
-    signer = signer_for(fleet.signing, source.parent, resolve, field_prefix="signing")
+    if signer is None or signing is None:
+        raise UserError("the fleet file asks for a signed fleet report (signed_pdf), but no signing key is "
+                        "configured", file=source, field="signed_pdf", hint=NO_KEY_HINT)
     attachments = [(source.name, source.read_bytes(), "fleet file")]
     attachments += [(name, (staging / name).read_bytes(), "fleet summary") for name in written
                     if name.endswith((".csv", ".parquet"))]
     day = fleet.report_date or dt.date(2000, 1, 1)
-    signed = render_and_sign(render_fleet_html(summary, for_pdf=True), attachments, signer, fleet.signing,
+    signed = render_and_sign(render_fleet_html(summary, for_pdf=True), attachments, signer, signing,
                              fixed_time=dt.datetime.combine(day, dt.time(12, 0), tzinfo=dt.timezone.utc),
                              location=None)
     (staging / FLEET_PDF).write_bytes(signed)
     return [FLEET_PDF]
+
+
+NO_KEY_HINT = "give the authority's key with batch --settings FILE (a `signing` section) or a TEST key with --test-pki DIR"
+
+
+def authority_signer(batch: BatchInput, settings):
+    """The authority's signer, loaded before any dossier runs (None when no key is configured).
+
+    :raises UserError: the fleet file asks for a signed fleet report and no key is configured, or
+        the key cannot be loaded (wrong or missing passphrase, expired certificate, ...).
+    """
+    signing = None if settings is None else settings.signing
+    if signing is None:
+        if batch.fleet is not None and batch.fleet.signed_pdf:
+            raise UserError("the fleet file asks for a signed fleet report (signed_pdf), but no signing key is "
+                            "configured", file=batch.source, field="signed_pdf", hint=NO_KEY_HINT)
+        return None
+    from ..signing.authority import load_authority_signer
+
+    return load_authority_signer(signing)
 
 
 FLEET_PDF = "fleet-report.pdf"
@@ -261,7 +277,7 @@ def _from_report(item: BatchItem, outdir: Path, report: dict, reason: str | None
 
 def run_batch(inputs: list[str | Path] | BatchInput, *, outdir: str | Path | None = None, client=None,
               scheduler: str | None = None, workers: int | None = None, force: bool = False,
-              progress: TextIO | None = sys.stderr) -> BatchOutcome:
+              progress: TextIO | None = sys.stderr, settings=None) -> BatchOutcome:
     """Assess many dossiers on Dask and write the fleet outputs.
 
     :param inputs: dossier files, folders of dossiers, or one fleet file (see
@@ -272,11 +288,15 @@ def run_batch(inputs: list[str | Path] | BatchInput, *, outdir: str | Path | Non
         one per core).
     :param force: run every dossier, even those whose outputs are up to date.
     :param progress: stream for progress lines (None: quiet).
+    :param settings: the authority's :class:`~gsi_assess.settings.AuthoritySettings` (signing key for
+        each dossier's report.pdf and the fleet's fleet-report.pdf).
     :raises UserError: for bad batch input (no partial outputs are written then).
     """
     started = time.perf_counter()
     check_dependencies()
     batch = inputs if isinstance(inputs, BatchInput) else collect_inputs(list(inputs))
+    signer = authority_signer(batch, settings)
+    settings_data = None if settings is None else settings.model_dump(mode="json")
     out = Path(outdir).resolve() if outdir is not None else default_outdir(batch).resolve()
     meter = Progress(progress, len(batch.items))
     for path in batch.ignored:
@@ -301,18 +321,19 @@ def run_batch(inputs: list[str | Path] | BatchInput, *, outdir: str | Path | Non
 
         if client is not None:
             cluster = describe(client)
-            _run_on(client, todo, outcomes, meter, len(batch.items) - len(todo))
+            _run_on(client, todo, outcomes, meter, len(batch.items) - len(todo), settings_data)
         else:
             with dask_client(scheduler, workers=workers) as own:
                 cluster = describe(own)
-                _run_on(own, todo, outcomes, meter, len(batch.items) - len(todo))
+                _run_on(own, todo, outcomes, meter, len(batch.items) - len(todo), settings_data)
     else:
         meter.say(f"{len(batch.items)} dossier(s), all up to date")
 
     ordered = [outcomes[item.key] for item in batch.items]
     summary = build_summary(batch, ordered)
     seconds = time.perf_counter() - started
-    files = write_fleet_outputs(summary, out, _batch_record(ordered, summary, cluster, seconds), batch)
+    files = write_fleet_outputs(summary, out, _batch_record(ordered, summary, cluster, seconds), batch,
+                                signer=signer, signing=None if settings is None else settings.signing)
     outcome = BatchOutcome(outdir=out, dossiers=ordered, summary=summary, files=files, cluster=cluster,
                            seconds=seconds)
     meter.say(f"{outcome.count(STATUS_RAN)} ran, {outcome.count(STATUS_SKIPPED)} up to date, "
@@ -320,7 +341,7 @@ def run_batch(inputs: list[str | Path] | BatchInput, *, outdir: str | Path | Non
     return outcome
 
 
-def _run_on(client, todo, outcomes: dict, meter: Progress, skipped: int) -> None:
+def _run_on(client, todo, outcomes: dict, meter: Progress, skipped: int, settings: dict | None) -> None:
     from distributed import as_completed
 
     from .cluster import describe
@@ -329,7 +350,7 @@ def _run_on(client, todo, outcomes: dict, meter: Progress, skipped: int) -> None
     futures = {}
     for item, target, reason in todo:
         target.parent.mkdir(parents=True, exist_ok=True)
-        task = DossierTask(key=item.key, dossier=str(item.dossier), outdir=str(target))
+        task = DossierTask(key=item.key, dossier=str(item.dossier), outdir=str(target), settings=settings)
         future = client.submit(assess_dossier, task, pure=False, key=f"gsi-assess-{item.key}-{uuid.uuid4().hex}")
         futures[future] = (item, target, reason)
     for future in as_completed(list(futures), loop=client.loop):

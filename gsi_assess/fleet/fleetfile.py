@@ -11,7 +11,7 @@ registrations and optional labels::
     prepared_by: Example Technical Service   # optional
     target_g_co2_km: 10             # optional; the complementary-measures target (Regulation (EC) No 443/2009)
     remarks: [free text, ...]       # optional
-    signing: {test_pki: keys}       # optional: also write a signed fleet-report.pdf (as a dossier's outputs.signing)
+    signed_pdf: true                # optional: also write fleet-report.pdf, signed with the authority's key
     dossiers:
       - dossier: dossiers/v001.yaml # path, relative to the fleet file
         registrations: 1259         # new registrations of the variant (weights the fleet mean)
@@ -33,7 +33,6 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from ..dossier import SigningSection
 from ..errors import UserError
 from ..validation import validate
 from ..yamlsource import YamlDocument, read_yaml, yaml_format
@@ -85,8 +84,9 @@ class FleetFile(BaseModel):
                                    description="CO2 reduction the fleet's complementary measures must find "
                                                "[g/km] (Regulation (EC) No 443/2009: 10).")
     remarks: list[str] = Field(default_factory=list, description="Remarks printed in the fleet report.")
-    signing: SigningSection | None = Field(None, description="Sign a fleet-report.pdf as the single reports are "
-                                                             "(test_pki, pkcs12 or key + certificate).")
+    signed_pdf: bool = Field(False, description="Also write fleet-report.pdf, signed with the authority's key "
+                                                "(`batch --settings FILE` or `--test-pki DIR`), as the single "
+                                                "reports are.")
     dossiers: list[FleetEntry] = Field(min_length=1, description="The fleet's dossiers.")
 
 
@@ -139,6 +139,9 @@ def load_fleet_file(path: str | Path) -> tuple[FleetFile, YamlDocument]:
     if not isinstance(doc.data, dict):
         raise UserError("a fleet file must be a YAML mapping (key: value lines) at the top level", file=path,
                         line=1, hint="start from examples/fleet (make_fleet.py writes one)")
+    from ..settings import refuse_signing_in
+
+    refuse_signing_in(doc, ("signing",), what="fleet file")
     fleet = validate(FleetFile, doc.data, doc=doc)
     ids: dict[str, int] = {}
     dossiers: dict[Path, int] = {}

@@ -43,6 +43,9 @@ class DossierTask:
     key: str
     dossier: str
     outdir: str
+    settings: dict | None = None
+    """The authority's settings (:class:`~gsi_assess.settings.AuthoritySettings` as JSON data, absolute
+    paths), for dossiers that ask for a signed report."""
 
 
 @functools.lru_cache(maxsize=1)
@@ -149,7 +152,12 @@ def assess_dossier(task: DossierTask) -> dict[str, Any]:
         try:
             if outdir.is_dir():
                 mf.remove_manifest(outdir)
-            outcome = run_assessment(dossier, outdir=outdir, registry=_registry())
+            settings = None
+            if task.settings is not None:
+                from ..settings import AuthoritySettings
+
+                settings = AuthoritySettings.model_validate(task.settings)
+            outcome = run_assessment(dossier, outdir=outdir, registry=_registry(), settings=settings)
             result = outcome.result.model_dump(mode="json")
             rows = summary_rows(result)
             ident = identity(result)

@@ -143,7 +143,7 @@ def render_html(result: AssessmentResult, context: dict, *, for_pdf: bool = Fals
         for_pdf=for_pdf,
         manifest=manifest,
         signer=None if signer is None else {"subject": signer.common_name, "test": signer.is_test},
-        signing=plan.loaded.dossier.outputs.signing,
+        signing="pdf" in plan.loaded.dossier.outputs.writers,
         gear_count=plan.vehicle.gear_count,
     )
 

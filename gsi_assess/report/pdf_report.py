@@ -25,7 +25,12 @@ def attachment_name(given: str, resolved: Path, base_dir: Path) -> str:
 
 
 def attachments_for(result: AssessmentResult, plan) -> list[tuple[str, bytes, str]]:
-    """(name, bytes, description) of the dossier, every input file and results.json."""
+    """(name, bytes, description) of the dossier, every input file and results.json.
+
+    :raises UserError: if any of them holds key material (a private key, a PKCS#12 bundle).
+    """
+    from ..signing.authority import refuse_key_material
+
     loaded = plan.loaded
     items = [(loaded.path.name, loaded.path.read_bytes(), "dossier")]
     seen = {loaded.path.name}
@@ -35,38 +40,9 @@ def attachments_for(result: AssessmentResult, plan) -> list[tuple[str, bytes, st
             seen.add(name)
             items.append((name, path.read_bytes(), f"input: {role}"))
     items.append((RESULTS_FILE, results_json(result).encode("utf-8"), "results of this assessment"))
+    for name, data, _ in items:
+        refuse_key_material(name, data, file=str(loaded.path))
     return items
-
-
-def load_report_signer(plan):
-    """The signer the dossier's ``outputs.signing`` names (a test PKI is created on first use)."""
-    return signer_for(plan.loaded.dossier.outputs.signing, plan.loaded.base_dir, plan.context.resolve_path)
-
-
-def signer_for(signing, base_dir: Path, resolve_path, field_prefix: str = "outputs.signing"):
-    """Load the signer a :class:`~gsi_assess.dossier.SigningSection` names.
-
-    :param base_dir: folder relative paths (and a test PKI) resolve against.
-    :param resolve_path: ``resolve_path(value, field=...) -> Path``, which reports a missing file.
-    """
-    from ..signing.keys import TestPki, create_test_pki, load_signer, resolve_passphrase
-
-    if signing.test_pki:
-        pki = TestPki.at((base_dir / signing.test_pki).resolve())
-        if not pki.exists():
-            pki = create_test_pki(pki.outdir)
-        passphrase = pki.passphrase_file.read_text(encoding="utf-8").splitlines()[0].strip()
-        return load_signer(pkcs12_file=pki.pkcs12, passphrase=passphrase)
-    passphrase = resolve_passphrase(signing.passphrase_env, what="signing key")
-    if signing.pkcs12:
-        return load_signer(pkcs12_file=resolve_path(signing.pkcs12, field=f"{field_prefix}.pkcs12"),
-                           passphrase=passphrase)
-    return load_signer(
-        key_file=resolve_path(signing.key, field=f"{field_prefix}.key"),
-        cert_file=resolve_path(signing.certificate, field=f"{field_prefix}.certificate"),
-        chain_files=[resolve_path(c, field=f"{field_prefix}.chain[{i}]") for i, c in enumerate(signing.chain)],
-        passphrase=passphrase,
-    )
 
 
 def render_and_sign(html: str, attachments, signer, signing, *, fixed_time, location: str | None) -> bytes:
@@ -79,20 +55,23 @@ def render_and_sign(html: str, attachments, signer, signing, *, fixed_time, loca
 
 
 def write_pdf(result: AssessmentResult, staging: Path, context: dict) -> list[str]:
+    """Write the signed report.pdf, signed with the authority's key (``context["signer"]``)."""
     from ..signing.pdf import build_manifest
     from .html_report import render_html
 
     plan = context["plan"]
     d = plan.loaded.dossier
-    if d.outputs.signing is None:
-        raise plan.context.error("the pdf writer signs its report, so it needs outputs.signing",
-                                 field="outputs.writers", hint="add outputs.signing (e.g. test_pki: keys)")
-    signer = load_report_signer(plan)
+    signer, signing = context.get("signer"), context.get("signing")
+    if signer is None or signing is None:
+        raise plan.context.error("the pdf writer signs its report, but no signing key is configured",
+                                 field="outputs.writers",
+                                 hint="the authority gives its key with --settings FILE or a TEST key with "
+                                      "--test-pki DIR")
     attachments = attachments_for(result, plan)
     manifest = build_manifest(attachments)
     html = render_html(result, context, for_pdf=True, manifest=manifest, signer=signer)
     report_day = dt.datetime.combine(d.assessment.report_date, dt.time(12, 0), tzinfo=dt.timezone.utc)
-    signed = render_and_sign(html, attachments, signer, d.outputs.signing, fixed_time=report_day,
+    signed = render_and_sign(html, attachments, signer, signing, fixed_time=report_day,
                              location=d.assessment.place)
     (staging / REPORT_FILE).write_bytes(signed)
     return [REPORT_FILE]

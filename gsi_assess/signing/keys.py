@@ -10,8 +10,8 @@ Two jobs:
   certificate.
 * :func:`load_signer` loads a real (or test) signing key from a PKCS#12 file or
   from a PEM/DER private key plus certificate chain.  The passphrase is always
-  handed in by the caller: from an environment variable or a prompt
-  (:func:`resolve_passphrase`), never from the dossier.
+  handed in by the caller: from the environment variable the authority's
+  settings name, or a prompt (:func:`resolve_passphrase`), never from a dossier.
 
 Anything the user can get wrong (missing file, wrong passphrase, certificate
 expired or not yet valid, a certificate that may not sign) raises
@@ -36,6 +36,7 @@ from cryptography.hazmat.primitives.serialization import pkcs12
 from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID, ObjectIdentifier
 
 from gsi_assess.errors import UserError
+from gsi_assess.settings import DEFAULT_PASSPHRASE_ENV as _SETTINGS_PASSPHRASE_ENV
 
 __all__ = [
     "DEFAULT_PASSPHRASE_ENV",
@@ -63,8 +64,8 @@ TEST_ORGANIZATION = "gsi-assess TEST PKI \u2014 not for real approvals"
 can be flagged as such.
 """
 
-DEFAULT_PASSPHRASE_ENV = "GSI_ASSESS_KEY_PASSPHRASE"
-"""Environment variable that holds the key passphrase unless the dossier names another."""
+DEFAULT_PASSPHRASE_ENV = _SETTINGS_PASSPHRASE_ENV
+"""Environment variable that holds the key passphrase unless the authority's settings name another."""
 
 _TEST_MARKER = "gsi-assess TEST PKI"
 _ID_KP_DOCUMENT_SIGNING = ObjectIdentifier("1.3.6.1.5.5.7.3.36")  # RFC 9336
@@ -355,6 +356,7 @@ def load_signer(
     chain_files: Sequence[str | os.PathLike[str]] = (),
     passphrase: str | bytes | None = None,
     at: dt.datetime | None = None,
+    passphrase_env: str = DEFAULT_PASSPHRASE_ENV,
 ) -> ReportSigner:
     """Load the signing key and certificate chain.
 
@@ -369,6 +371,8 @@ def load_signer(
         variable or prompt, see :func:`resolve_passphrase`).  ``None`` or ``""``
         for an unencrypted key.
     :param at: the time at which the certificate must be valid (default: now).
+    :param passphrase_env: the environment variable the passphrase was looked
+        for in; messages about a missing or wrong passphrase name it.
     :raises UserError: missing or unreadable file, missing or wrong passphrase,
         key and certificate that do not match, certificate expired or not yet
         valid at ``at``, a CA certificate, a certificate whose key usage does
@@ -382,9 +386,9 @@ def load_signer(
     if pkcs12_file is not None:
         if key_file is not None or cert_file is not None:
             raise UserError("give either a PKCS#12 file or a key and certificate file, not both")
-        private_key, certs, source = _load_pkcs12(Path(pkcs12_file), passphrase)
+        private_key, certs, source = _load_pkcs12(Path(pkcs12_file), passphrase, passphrase_env)
     elif key_file is not None and cert_file is not None:
-        private_key = _load_private_key(Path(key_file), passphrase)
+        private_key = _load_private_key(Path(key_file), passphrase, passphrase_env)
         certs = _load_cert_file(Path(cert_file))
         source = str(key_file)
     else:
@@ -426,11 +430,12 @@ def _read(path: Path, what: str) -> bytes:
         raise UserError(f"cannot read the {what}: {exc.strerror}", file=path) from exc
 
 
-_PASSPHRASE_HINT = (f"set the environment variable named in the dossier (default "
-                    f"{DEFAULT_PASSPHRASE_ENV}) or type it at the prompt")
+def _passphrase_hint(env_var: str) -> str:
+    return (f"set the environment variable {env_var} (the settings' signing.passphrase_env) to the "
+            "passphrase, or run on a terminal to be prompted")
 
 
-def _load_pkcs12(path: Path, passphrase: bytes | None):
+def _load_pkcs12(path: Path, passphrase: bytes | None, env_var: str):
     data = _read(path, "PKCS#12 file")
     try:
         key, cert, extra = pkcs12.load_key_and_certificates(data, passphrase)
@@ -439,9 +444,9 @@ def _load_pkcs12(path: Path, passphrase: bytes | None):
         # Loading without a passphrase tells them apart for unencrypted files only.
         if passphrase is None:
             raise UserError("cannot open the PKCS#12 file without a passphrase", file=path,
-                            hint=_PASSPHRASE_HINT) from None
+                            hint=_passphrase_hint(env_var)) from None
         raise UserError("wrong passphrase for the PKCS#12 file (or the file is not PKCS#12)",
-                        file=path, hint=_PASSPHRASE_HINT) from None
+                        file=path, hint=_passphrase_hint(env_var)) from None
     if key is None:
         raise UserError("the PKCS#12 file holds no private key", file=path)
     certs = ([cert] if cert is not None else []) + list(extra)
@@ -450,7 +455,7 @@ def _load_pkcs12(path: Path, passphrase: bytes | None):
     return key, certs, str(path)
 
 
-def _load_private_key(path: Path, passphrase: bytes | None):
+def _load_private_key(path: Path, passphrase: bytes | None, env_var: str):
     data = _read(path, "private key file")
     is_pem = b"-----BEGIN" in data
     load = serialization.load_pem_private_key if is_pem else serialization.load_der_private_key
@@ -460,11 +465,11 @@ def _load_private_key(path: Path, passphrase: bytes | None):
         if "not encrypted" in str(exc):  # a passphrase was given for an unencrypted key
             return load(data, None)
         raise UserError("the private key is encrypted but no passphrase was given", file=path,
-                        hint=_PASSPHRASE_HINT) from None
+                        hint=_passphrase_hint(env_var)) from None
     except ValueError:
         if passphrase is not None and (b"ENCRYPTED" in data or not is_pem):
             raise UserError("wrong passphrase for the private key", file=path,
-                            hint=_PASSPHRASE_HINT) from None
+                            hint=_passphrase_hint(env_var)) from None
         raise UserError("not a private key (PEM or DER) that can be read", file=path) from None
     except Exception as exc:  # unsupported algorithm and the like
         raise UserError(f"cannot load the private key: {exc}", file=path) from None
