@@ -14,6 +14,7 @@ the same field paths.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
@@ -23,6 +24,7 @@ from pydantic import ConfigDict, Discriminator, Field, Tag, field_validator, mod
 
 from . import limits as _limits
 from .errors import UserError
+from .inputfiles import confine
 from .params import Date, Name, NotBool, ParamsModel
 from .uncertainty.settings import UncertaintySection
 from .units import rpm_to_rad_s
@@ -445,16 +447,16 @@ class LoadedDossier:
 
     @property
     def base_dir(self) -> Path:
-        """Directory relative paths in the dossier resolve against."""
-        return self.path.parent
+        """Directory relative paths in the dossier resolve against: the dossier's folder, symlinks resolved."""
+        return Path(os.path.realpath(self.path.parent))
 
-    def resolve_path(self, value: str, *, field: str) -> Path:
-        """``value`` relative to the dossier; a missing file is a :class:`UserError` naming ``field``."""
-        path = (self.base_dir / value).resolve()
-        if not path.is_file():
-            raise UserError(f"file {value!r} not found (looked for {path})", file=self.path, field=field,
-                            line=self.document.line_of(_loc(field)), hint="paths are relative to the dossier")
-        return path
+    def resolve_path(self, value: str, *, field: str, kind: str = "data") -> Path:
+        """The regular file ``value`` names, relative to the dossier and confined to its folder tree
+        (or a folder the authority allows); otherwise a :class:`UserError` naming ``field`` and the
+        resolved path (:func:`gsi_assess.inputfiles.confine`). ``kind`` ('data' or 'yaml') selects
+        the size limit checked now, before the file is read."""
+        return confine(value, base=self.base_dir, field=field, document=self.path, kind=kind,
+                       line=self.document.line_of(_loc(field)))
 
 
 def _loc(field: str) -> tuple:

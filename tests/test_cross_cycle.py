@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import shutil
+
 import numpy as np
 import pytest
 import yaml
@@ -38,7 +40,8 @@ def test_trip_at_1_hz_and_at_10_hz_give_the_same_fuel_within_half_a_percent(tmp_
     trips = REPO / "examples" / "trips"
     fuel = {}
     for name in ("trip_1hz", "trip_10hz"):
-        path = _dossier(tmp_path, [{"name": "csv", "file": str(trips / f"{name}.csv"), "hz": 10,
+        shutil.copy(trips / f"{name}.csv", tmp_path)  # a dossier names files in its own folder
+        path = _dossier(tmp_path, [{"name": "csv", "file": f"{name}.csv", "hz": 10,
                                     "grade_column": "grade_pct"}], [TYP, C])
         r = run_assessment(path, registry=registry, write=False).result
         fuel[name] = {s: v.fuel_g["total"] for s, v in r.cycles[name].schedules.items()}
@@ -50,8 +53,8 @@ def test_trip_at_1_hz_and_at_10_hz_give_the_same_fuel_within_half_a_percent(tmp_
 def test_trip_file_is_hashed_into_the_inputs(tmp_path, registry):
     from conftest import REPO
 
-    trip = REPO / "examples" / "trips" / "trip_1hz.csv"
-    path = _dossier(tmp_path, [{"name": "csv", "file": str(trip), "hz": 10}], [TYP])
+    shutil.copy(REPO / "examples" / "trips" / "trip_1hz.csv", tmp_path)
+    path = _dossier(tmp_path, [{"name": "csv", "file": "trip_1hz.csv", "hz": 10}], [TYP])
     r = run_assessment(path, registry=registry, write=False).result
     assert any(i.role == "cycles[0].file" for i in r.inputs)
 

@@ -9,6 +9,7 @@ memory or hung run in one subprocess each, whose peak resident set size is asser
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -169,3 +170,71 @@ FIELD_CASES = [
 def test_bad_field_is_refused_with_its_name(inline_dossier, tmp_path, capsys, field, value, expected):
     message = _run_bad(_write(tmp_path, _set(inline_dossier, field, value)), capsys)
     assert expected in message
+
+
+# ------------------------------------------------------------- confined files
+TRIP = Path(__file__).resolve().parents[1] / "examples" / "trips" / "trip_1hz.csv"
+
+
+def _with_trip(example_copy: Path, file: str) -> Path:
+    text = example_copy.read_text()
+    example_copy.write_text(text.replace("  - name: nedc_automatic", f"  - name: csv\n    file: '{file}'\n"
+                                         "  - name: nedc_automatic", 1))
+    return example_copy
+
+
+def _validate_bad(path: Path, capsys) -> str:
+    code = main(["validate", str(path)])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    return _single_error(err)
+
+
+@pytest.mark.parametrize("name", ["/etc/passwd", "../outside.csv", "/proc/self/environ", "sub/../../outside.csv"])
+def test_a_file_outside_the_dossier_folder_is_refused_naming_field_and_resolved_path(example_copy, capsys, name):
+    (example_copy.parent.parent / "outside.csv").write_text("time_s,speed_kmh\n0,0\n1,1\n")
+    message = _validate_bad(_with_trip(example_copy, name), capsys)
+    resolved = os.path.realpath(example_copy.parent / name)
+    assert "cycles[0].file" in message and "outside the dossier's folder" in message and resolved in message
+
+
+def test_a_symlink_leading_out_of_the_folder_is_refused(example_copy, capsys):
+    (example_copy.parent.parent / "outside.csv").write_text("time_s,speed_kmh\n0,0\n1,1\n")
+    (example_copy.parent / "trip.csv").symlink_to(example_copy.parent.parent / "outside.csv")
+    message = _validate_bad(_with_trip(example_copy, "trip.csv"), capsys)
+    assert "outside the dossier's folder" in message and "outside.csv" in message
+
+
+def test_a_symlink_inside_the_folder_is_followed(example_copy, capsys):
+    (example_copy.parent / "data").mkdir()
+    shutil.copy(TRIP, example_copy.parent / "data" / "trip.csv")
+    (example_copy.parent / "trip.csv").symlink_to(example_copy.parent / "data" / "trip.csv")
+    assert main(["validate", str(_with_trip(example_copy, "trip.csv"))]) == 0
+
+
+def test_a_fifo_named_as_a_trip_is_refused(example_copy, capsys):
+    os.mkfifo(example_copy.parent / "trip.csv")
+    message = _validate_bad(_with_trip(example_copy, "trip.csv"), capsys)
+    assert "cycles[0].file" in message and "FIFO" in message
+
+
+@pytest.mark.parametrize("pattern", ["../*.csv", "/etc/pass*", "dyno/../../*.csv"])
+def test_every_glob_match_is_confined(example_copy, capsys, pattern):
+    (example_copy.parent.parent / "outside.csv").write_text("# nothing\n")
+    text = example_copy.read_text().replace("    - dyno/*.csv", f"    - '{pattern}'")
+    example_copy.write_text(text)
+    message = _validate_bad(example_copy, capsys)
+    assert "model.recordings[0]" in message and ("outside the dossier's folder" in message or "matches no" in message)
+
+
+def test_a_folder_the_authority_allows_may_hold_inputs(example_copy, capsys):
+    from gsi_assess.inputfiles import allowing
+
+    shared = example_copy.parent.parent / "shared-trips"
+    shared.mkdir()
+    shutil.copy(TRIP, shared / "trip.csv")
+    path = _with_trip(example_copy, str(shared / "trip.csv"))
+    assert main(["validate", str(path)]) == 2
+    capsys.readouterr()
+    with allowing([shared]):
+        assert main(["validate", str(path)]) == 0
