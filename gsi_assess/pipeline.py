@@ -26,6 +26,7 @@ from . import __version__
 from .context import RunContext
 from .dossier import LoadedDossier, VehicleSection, _loc, load_dossier
 from .errors import UserError
+from .inputfiles import allowed_dirs, allowing
 from .models.base import COLD_START_LIMITATION, cold_start_model
 from .models.validity import validity_domain
 from .plugins import Registry, build_registry
@@ -148,7 +149,11 @@ def _resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
     from_dossier = d.model is not None
     params = validate(backend.params_model, model_data, doc=doc if from_dossier else None,
                       prefix=("model",) if from_dossier else (f"<model of vehicle {d.vehicle}>",))
-    model = backend.build(params, vehicle, ctx.at("model"))
+    if from_dossier:
+        model = backend.build(params, vehicle, ctx.at("model"))
+    else:  # files named by the vehicle plugin's own model section live in its package, not the dossier's folder
+        with allowing([*allowed_dirs(), _package_dir(registry.entry("vehicle", d.vehicle).spec.load)]):
+            model = backend.build(params, vehicle, ctx.at("model"))
 
     plan = Plan(loaded=loaded, registry=registry, context=ctx, vehicle_section=vehicle_section,
                 vehicle_origin=origin, vehicle=vehicle, model=model, model_backend=backend_name,
@@ -232,6 +237,12 @@ def _cold_start_fuel(cold, fields, gears: np.ndarray) -> np.ndarray:
                             f"rate per interval ({fields.intervals}), got shape {rates.shape}")
         out[k] = rates
     return out
+
+
+def _package_dir(function) -> Path:
+    """Folder of the package that defines ``function`` (a plugin's data files are shipped there)."""
+    module = sys.modules[function.__module__]
+    return Path(module.__file__).resolve().parent
 
 
 def _phases_of(cycle_entry):
