@@ -59,36 +59,26 @@ def read_cycle_metadata(name: str, *, directory: Path | None = None) -> dict:
 
 def read_trace_csv(path: Path) -> tuple[list[str], np.ndarray, np.ndarray]:
     """(provenance lines, time [s], speed [km/h]) of a cycle CSV."""
-    note: list[str] = []
-    times: list[float] = []
-    speeds: list[float] = []
-    header_seen = False
-    with open(path, encoding="utf-8") as handle:
-        for number, line in enumerate(handle, start=1):
-            text = line.strip()
-            if not header_seen:
-                if text.startswith("#"):
-                    note.append(text[1:].removeprefix(" "))
-                    continue
-                if tuple(c.strip() for c in text.split(",")) != TRACE_COLUMNS:
-                    raise CycleDataError(f"{path}:{number}: header must be {','.join(TRACE_COLUMNS)}, got {text!r}")
-                header_seen = True
-                continue
-            if not text:
-                continue
-            cells = text.split(",")
-            try:
-                if len(cells) != 2:
-                    raise ValueError
-                t, v = float(cells[0]), float(cells[1])
-            except ValueError:
-                raise CycleDataError(f"{path}:{number}: expected two numbers, got {text!r}") from None
-            times.append(t)
-            speeds.append(v)
-    if len(times) < 2:
+    from .csvtable import CsvSyntaxError, read_table
+
+    try:
+        table = read_table(path.read_text(encoding="utf-8"))
+    except CsvSyntaxError as exc:
+        raise CycleDataError(f"{path}:{exc.line}: not readable as CSV ({exc.reason})") from None
+    if table.header_line is None:
         raise CycleDataError(f"{path}: fewer than two samples")
-    time = np.asarray(times)
-    speed = np.asarray(speeds)
+    if tuple(table.header) != TRACE_COLUMNS:
+        raise CycleDataError(f"{path}:{table.header_line}: header must be {','.join(TRACE_COLUMNS)}, "
+                             f"got {','.join(table.header)!r}")
+    note = [text[1:].removeprefix(" ") for line, text in table.comments if line < table.header_line]
+    columns = [table.numbers(j) for j in range(2)]
+    bad = (table.widths != 2) | columns[0].bad | columns[1].bad
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise CycleDataError(f"{path}:{table.lines[i]}: expected two numbers")
+    if table.rows < 2:
+        raise CycleDataError(f"{path}: fewer than two samples")
+    time, speed = columns[0].values, columns[1].values
     steps = np.diff(time)
     if time[0] != 0 or not np.allclose(steps, steps[0], rtol=0, atol=1e-9) or steps[0] <= 0:
         raise CycleDataError(f"{path}: time_s must start at 0 and rise in equal steps")

@@ -59,7 +59,6 @@ hide what the within-second changes of acceleration cost) and within 0.1 % with
 
 from __future__ import annotations
 
-import csv
 import hashlib
 import math
 import re
@@ -71,6 +70,7 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 
 from .cycle import DriveCycle, Phase
+from .csvtable import CsvSyntaxError, CsvTable, read_table
 from .cycle_data import PHASE_KINDS
 from .errors import UserError, excerpt, excerpt_list
 from .inputfiles import read_bytes
@@ -112,7 +112,7 @@ _SLOW_CHECK_MIN_DURATION_S = 300.0
 _SLOW_MAX_SPEED_KMH = 45.0
 _SLOW_P99_ACCEL_M_S2 = 0.75
 
-_MISSING = {"", "nan", "na", "n/a", "null", "none"}
+_MISSING = ("", "nan", "na", "n/a", "null", "none")
 _UNIT_IN_NAME = (
     (re.compile(r"km_?/?h|kmh|kph", re.IGNORECASE), "km/h"),
     (re.compile(r"mph", re.IGNORECASE), "mph"),
@@ -122,12 +122,11 @@ _UNIT_IN_NAME = (
 
 @dataclass(frozen=True)
 class _Table:
-    """The CSV as text cells, with the file line of every row."""
+    """The CSV as read by the shared reader, with its header and the file's digest."""
 
     header: list[str]
     header_line: int
-    lines: list[int]
-    rows: list[list[str]]
+    csv: CsvTable
     sha256: str
 
 
@@ -215,27 +214,19 @@ def _read_table(path: Path, delimiter: str | None) -> _Table:
     except UnicodeDecodeError as exc:
         raise UserError(f"trip file is not UTF-8 text ({exc.reason} at byte {exc.start})", file=path,
                         hint="save it as UTF-8 CSV") from None
-    numbered = [(k, line) for k, line in enumerate(text.splitlines(), start=1)
-                if line.strip() and not line.lstrip().startswith("#")]
-    if not numbered:
+    try:
+        table = read_table(text, delimiter=delimiter)
+    except CsvSyntaxError as exc:
+        raise UserError(f"not readable as CSV: {exc.reason}", file=path, line=exc.line,
+                        hint="one sample per line, cells separated by commas") from None
+    if table.header_line is None:
         raise UserError("trip file has no header and no data", file=path,
                         hint="expected a CSV header such as time_s,speed_kmh and one row per sample")
-    header_line, header_text = numbered[0]
-    if delimiter is None:
-        counts = {d: header_text.count(d) for d in (",", ";", "\t")}
-        delimiter = max(counts, key=counts.get) if max(counts.values()) else ","
-    reader = csv.reader([line for _, line in numbered], delimiter=delimiter)
-    try:
-        parsed = list(reader)
-    except csv.Error as exc:
-        raise UserError(f"not readable as CSV: {exc}", file=path, line=numbered[max(reader.line_num - 1, 0)][0],
-                        hint="one sample per line, cells separated by commas") from None
-    header = [cell.strip() for cell in parsed[0]]
+    header = table.header
     if len(set(header)) != len(header):
         twice = next(name for name in header if header.count(name) > 1)
-        raise UserError(f"column {excerpt(twice)} appears twice in the header", file=path, line=header_line)
-    return _Table(header=header, header_line=header_line, lines=[k for k, _ in numbered[1:]], rows=parsed[1:],
-                  sha256=hashlib.sha256(data).hexdigest())
+        raise UserError(f"column {excerpt(twice)} appears twice in the header", file=path, line=table.header_line)
+    return _Table(header=header, header_line=table.header_line, csv=table, sha256=hashlib.sha256(data).hexdigest())
 
 
 def _column_index(table: _Table, name: str, what: str, parameter: str, path: Path) -> int:
@@ -267,53 +258,70 @@ def _speed_column(table: _Table, speed_column: str | None, speed_unit: str, path
     return speed_column
 
 
-def _number(cell: str, *, allow_missing: bool, path: Path, line: int, field: str) -> float:
-    text = cell.strip()
-    if text.lower() in _MISSING:
-        if allow_missing:
-            return math.nan
-        raise UserError("value is missing", file=path, line=line, field=field,
-                        hint="every row needs a time; remove the row or fill it in")
-    try:
-        value = float(text)
-    except ValueError:
-        hint = ("use '.' as the decimal separator" if re.fullmatch(r"[-+]?\d+,\d+", text)
-                else "expected a plain number such as 12.5")
-        raise UserError(f"{excerpt(text)} is not a number", file=path, line=line, field=field, hint=hint) from None
-    if math.isinf(value):
-        raise UserError(f"{excerpt(text)} is not a finite number", file=path, line=line, field=field)
-    return value
+def _not_a_number(text: str, path: Path, line: int, field: str) -> UserError:
+    hint = ("use '.' as the decimal separator" if re.fullmatch(r"[-+]?\d+,\d+", text)
+            else "expected a plain number such as 12.5")
+    return UserError(f"{excerpt(text)} is not a number", file=path, line=line, field=field, hint=hint)
 
 
 def _parse(table: _Table, columns: _Columns, speed_factor: float, path: Path) -> _Samples:
-    """Every row's numbers; a missing speed or grade is NaN, anything else unreadable is refused."""
-    index = {key: None if name is None else table.header.index(name)
-             for key, name in vars(columns).items()}
+    """Every row's numbers; a missing speed or grade is NaN, anything else unreadable is refused.
+
+    Of several faults the first in the file is reported (within a row: its width, then time, speed,
+    grade and phase), as a reader going row by row would.
+    """
+    t = table.csv
+    index = {key: None if name is None else table.header.index(name) for key, name in vars(columns).items()}
     width = len(table.header)
-    times, speeds, grades, labels = [], [], [], []
-    for line, cells in zip(table.lines, table.rows):
-        if len(cells) != width and not (len(cells) > width and not "".join(cells[width:]).strip()):
-            raise UserError(f"row has {len(cells)} cells, the header has {width}", file=path, line=line,
-                            hint="every row needs one cell per header column" + (
-                                "; a decimal comma splits a number in two: write decimals with '.'"
-                                if len(cells) > width else ""))
-        times.append(_number(cells[index["time"]], allow_missing=False, path=path, line=line, field=columns.time))
-        speeds.append(_number(cells[index["speed"]], allow_missing=True, path=path, line=line, field=columns.speed))
-        if columns.grade is not None:
-            grades.append(_number(cells[index["grade"]], allow_missing=True, path=path, line=line,
-                                  field=columns.grade))
-        if columns.phase is not None:
-            label = cells[index["phase"]].strip()
-            if not label:
-                raise UserError("phase is empty", file=path, line=line, field=columns.phase,
-                                hint="give every row a phase name, or remove the column")
-            labels.append(label)
-    if len(times) < 2:
+    lines = t.lines
+    faults: list[tuple[int, int, object]] = []  # (row, order within the row, how to report it)
+
+    wrong = t.widths != width
+    for i in np.flatnonzero(wrong).tolist():
+        if t.widths[i] > width and not "".join(t.extra_cells(i)).strip():
+            continue  # empty cells after the last column are harmless
+        cells = int(t.widths[i])
+        faults.append((i, 0, lambda i=i, cells=cells: UserError(
+            f"row has {cells} cells, the header has {width}", file=path, line=int(lines[i]),
+            hint="every row needs one cell per header column" + (
+                "; a decimal comma splits a number in two: write decimals with '.'" if cells > width else ""))))
+        break
+
+    def numbers(key: str, order: int, allow_missing: bool) -> np.ndarray:
+        j, field = index[key], getattr(columns, key)
+        col = t.numbers(j, missing=_MISSING)
+        if col.missing.any() and not allow_missing:
+            i = int(np.flatnonzero(col.missing)[0])
+            faults.append((i, order, lambda i=i: UserError(
+                "value is missing", file=path, line=int(lines[i]), field=field,
+                hint="every row needs a time; remove the row or fill it in")))
+        if col.bad.any():
+            i = int(np.flatnonzero(col.bad)[0])
+            faults.append((i, order, lambda i=i: _not_a_number(t.cell(i, j), path, int(lines[i]), field)))
+        infinite = np.isinf(col.values)
+        if infinite.any():
+            i = int(np.flatnonzero(infinite)[0])
+            faults.append((i, order, lambda i=i: UserError(
+                f"{excerpt(t.cell(i, j))} is not a finite number", file=path, line=int(lines[i]), field=field)))
+        return np.where(col.missing, np.nan, col.values)
+
+    time = numbers("time", 1, allow_missing=False)
+    speed = numbers("speed", 2, allow_missing=True)
+    grade = numbers("grade", 3, allow_missing=True) if columns.grade is not None else None
+    labels = None
+    if columns.phase is not None:
+        labels = t.strings(index["phase"])
+        empty = labels == ""
+        if empty.any():
+            i = int(np.flatnonzero(empty)[0])
+            faults.append((i, 4, lambda i=i: UserError(
+                "phase is empty", file=path, line=int(lines[i]), field=columns.phase,
+                hint="give every row a phase name, or remove the column")))
+    if faults:
+        raise min(faults, key=lambda f: (f[0], f[1]))[2]()
+    if t.rows < 2:
         raise UserError("trip has fewer than two samples", file=path)
-    return _Samples(time=np.asarray(times), speed_kmh=np.asarray(speeds) * speed_factor,
-                    lines=np.asarray(table.lines),
-                    grade=np.asarray(grades) if columns.grade is not None else None,
-                    phase=np.asarray(labels, dtype=object) if columns.phase is not None else None)
+    return _Samples(time=time, speed_kmh=speed * speed_factor, lines=np.asarray(lines), grade=grade, phase=labels)
 
 
 # ---- cleaning: each step refuses or repairs (and reports) -----------------------------------------
@@ -686,7 +694,7 @@ def load_trip(
         metadata={"trip": {
             "file": str(path),
             "sha256": table.sha256,
-            "rows": len(table.rows),
+            "rows": table.csv.rows,
             "samples_used": int(len(s.time)),
             "source_hz": 1 / nominal_dt,
             "speed_unit": speed_unit,

@@ -12,12 +12,12 @@ number, NaN, time running backwards, a gap, a column in the wrong unit) is a
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ..csvtable import CsvSyntaxError, CsvTable, read_table
 from ..errors import UserError, excerpt
 from ..inputfiles import read_bytes
 from ..units import G_PER_KG, KMH_PER_M_S, M3_PER_L, MOLAR_MASS_C_G_MOL
@@ -173,24 +173,20 @@ def _read_text(path: Path, source: str) -> str:
                      hint="save the recording as UTF-8 CSV") from None
 
 
-def _to_numbers(cells: list[str], lines: list[int], source: str, column: str) -> np.ndarray:
-    try:
-        values = np.array(cells, dtype=float)
-    except ValueError:
-        for cell, line in zip(cells, lines):
-            try:
-                float(cell)
-            except ValueError:
-                text = cell.strip()
-                what = "empty cell (missing value)" if not text else f"not a number: {excerpt(text)}"
-                raise _error(what, source, line=line, column=column,
-                             hint="every cell of a data row must hold a number") from None
-        raise  # pragma: no cover - float() and numpy agree on what a number is
+def _to_numbers(table: CsvTable, j: int, source: str, column: str) -> np.ndarray:
+    numbers = table.numbers(j)
+    if numbers.bad.any():
+        i = int(np.flatnonzero(numbers.bad)[0])
+        text = table.cell(i, j)
+        what = "empty cell (missing value)" if not text else f"not a number: {excerpt(text)}"
+        raise _error(what, source, line=int(table.lines[i]), column=column,
+                     hint="every cell of a data row must hold a number")
+    values = numbers.values
     bad = ~np.isfinite(values)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        what = "missing value (NaN)" if np.isnan(values[i]) else f"infinite value ({excerpt(cells[i].strip())})"
-        raise _error(what, source, line=lines[i], column=column,
+        what = "missing value (NaN)" if np.isnan(values[i]) else f"infinite value ({excerpt(table.cell(i, j))})"
+        raise _error(what, source, line=int(table.lines[i]), column=column,
                      hint="remove or repair the row; gsi-assess does not fill in missing samples")
     return values
 
@@ -208,36 +204,23 @@ def read_recording(path: str | Path, *, carbon_mass_fraction: float = DEFAULT_CA
     source = name or str(path)
     text = _read_text(path, source)
 
+    try:
+        table = read_table(text)
+    except CsvSyntaxError as exc:
+        raise _error(f"not readable as CSV: {exc.reason}", source, line=exc.line) from None
     comments: list[str] = []
     metadata: dict[str, tuple[str, int]] = {}
-    header: tuple[int, str] | None = None
-    data_lines: list[int] = []
-    data_text: list[str] = []
-    for no, raw in enumerate(text.splitlines(), start=1):
-        stripped = raw.strip()
-        if not stripped:
-            continue
-        if stripped.startswith("#"):
-            body = stripped[1:].strip()
-            comments.append(body)
-            key, sep, value = body.partition(":")
-            if sep and key.strip() in METADATA_KEYS:
-                metadata[key.strip()] = (value.strip(), no)
-            continue
-        if header is None:
-            header = (no, stripped)
-        else:
-            data_lines.append(no)
-            data_text.append(raw)
-    if header is None:
+    for no, stripped in table.comments:
+        body = stripped[1:].strip()
+        comments.append(body)
+        key, sep, value = body.partition(":")
+        if sep and key.strip() in METADATA_KEYS:
+            metadata[key.strip()] = (value.strip(), no)
+    if table.header_line is None:
         raise _error("no header row: the file holds no data", source,
                      hint=f"the first line that is not a # comment names the columns: {', '.join(REQUIRED_COLUMNS)}, "
                           f"{FUEL} (see FORMAT.md)")
-    header_line, header_text = header
-    try:
-        names = [c.strip() for c in next(csv.reader([header_text]))]
-    except csv.Error as exc:
-        raise _error(f"header not readable as CSV: {exc}", source, line=header_line) from None
+    header_line, names = table.header_line, table.header
     index: dict[str, int] = {}
     canonical = {c.lower(): c for c in KNOWN_COLUMNS}
     for j, col in enumerate(names):
@@ -274,23 +257,19 @@ def read_recording(path: str | Path, *, carbon_mass_fraction: float = DEFAULT_CA
         raise _error(f"no fuel signal: neither {FUEL} nor {CO2}", source, line=header_line, column=FUEL,
                      hint=f"add {FUEL} (g/s), or {CO2} (volume %) with {FLOW_L} or {FLOW_M3} for a carbon balance")
 
-    reader = csv.reader(data_text)
-    try:
-        rows = list(reader)
-    except csv.Error as exc:
-        raise _error(f"not readable as CSV: {exc}", source, line=data_lines[max(reader.line_num - 1, 0)]) from None
     width = len(names)
-    for row, line in zip(rows, data_lines):
-        if len(row) != width:
-            raise _error(f"row has {len(row)} cells, the header has {width}", source, line=line,
-                         hint="check for a missing or extra comma")
-    if len(rows) < MIN_ROWS:
-        raise _error(f"only {len(rows)} data row(s); a ramp test has thousands (2 × 2 min at 10 Hz)", source,
-                     line=data_lines[-1] if data_lines else header_line)
+    data_lines = table.lines
+    wrong = np.flatnonzero(table.widths != width)
+    if len(wrong):
+        i = int(wrong[0])
+        raise _error(f"row has {int(table.widths[i])} cells, the header has {width}", source, line=int(data_lines[i]),
+                     hint="check for a missing or extra comma")
+    if table.rows < MIN_ROWS:
+        raise _error(f"only {table.rows} data row(s); a ramp test has thousands (2 × 2 min at 10 Hz)", source,
+                     line=int(data_lines[-1]) if table.rows else header_line)
 
     def column(name: str) -> np.ndarray:
-        j = index[name]
-        return _to_numbers([r[j] for r in rows], data_lines, source, name)
+        return _to_numbers(table, index[name], source, name)
 
     lines = np.asarray(data_lines)
     time = column(TIME)

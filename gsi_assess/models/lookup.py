@@ -27,13 +27,13 @@ itself, so the map's values beyond full load matter only for those flagged sampl
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from scipy.interpolate import RegularGridInterpolator
 
+from ..csvtable import CsvSyntaxError, read_table
 from ..errors import UserError, excerpt
 from ..inputfiles import read_bytes
 from ..units import G_PER_KG, RPM_PER_RAD_S
@@ -111,25 +111,14 @@ def _read_csv(path: Path, columns: tuple[str, ...], what: str) -> tuple[list[str
         text = read_bytes(path, what=what, kind="data").decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise UserError(f"{what} is not UTF-8 text ({exc.reason})", file=source) from None
-    comments, header, rows, lines = [], None, [], []
-    for no, raw in enumerate(text.splitlines(), start=1):
-        s = raw.strip()
-        if not s:
-            continue
-        if s.startswith("#"):
-            comments.append(s[1:].strip())
-            continue
-        try:
-            cells = next(csv.reader([s]))
-        except csv.Error as exc:
-            raise UserError(f"{what} line not readable as CSV: {exc}", file=source, line=no) from None
-        if header is None:
-            header = (no, [c.strip() for c in cells])
-        else:
-            rows.append(cells)
-            lines.append(no)
-    if header is None:
+    try:
+        table = read_table(text)
+    except CsvSyntaxError as exc:
+        raise UserError(f"{what} line not readable as CSV: {exc.reason}", file=source, line=exc.line) from None
+    comments = [stripped[1:].strip() for _, stripped in table.comments]
+    if table.header_line is None:
         raise UserError(f"{what} has no header row", file=source, hint=f"name the columns {','.join(columns)}")
+    header = (table.header_line, table.header)
     names = {n.lower(): j for j, n in enumerate(header[1])}
     missing = [c for c in columns if c.lower() not in names]
     wrong_unit = [n for n in header[1] if n.lower() in UNIT_LOOKALIKES and UNIT_LOOKALIKES[n.lower()][0] in missing]
@@ -141,23 +130,33 @@ def _read_csv(path: Path, columns: tuple[str, ...], what: str) -> tuple[list[str
     if missing:
         raise UserError(f"{what}: missing column(s) {', '.join(missing)}", file=source, line=header[0],
                         field=missing[0], hint=f"the header must name {','.join(columns)}")
-    if not rows:
+    if not table.rows:
         raise UserError(f"{what} holds no data rows", file=source, line=header[0])
-    out = np.empty((len(rows), len(columns)))
-    for i, (row, line) in enumerate(zip(rows, lines)):
-        if len(row) != len(header[1]):
-            raise UserError(f"row has {len(row)} cells, the header has {len(header[1])}", file=source, line=line)
-        for k, col in enumerate(columns):
-            cell = row[names[col.lower()]].strip()
-            try:
-                value = float(cell)
-            except ValueError:
-                raise UserError("empty cell" if not cell else f"not a number: {excerpt(cell)}", file=source, line=line,
-                                field=col) from None
-            if not np.isfinite(value):
-                raise UserError(f"missing value ({excerpt(cell)})", file=source, line=line, field=col,
-                                hint="every grid point needs a value")
-            out[i, k] = value
+    lines = table.lines.tolist()
+    faults = []  # (row, column order, error): the first in the file is reported
+    wrong = np.flatnonzero(table.widths != len(header[1]))
+    if len(wrong):
+        i = int(wrong[0])
+        faults.append((i, -1, UserError(f"row has {int(table.widths[i])} cells, the header has {len(header[1])}",
+                                        file=source, line=lines[i])))
+    out = np.empty((table.rows, len(columns)))
+    for k, col in enumerate(columns):
+        j = names[col.lower()]
+        numbers = table.numbers(j)
+        bad = np.flatnonzero(numbers.bad | ~np.isfinite(numbers.values))
+        if len(bad):
+            i = int(bad[0])
+            cell = table.cell(i, j)
+            if numbers.bad[i]:
+                error = UserError("empty cell" if not cell else f"not a number: {excerpt(cell)}", file=source,
+                                  line=lines[i], field=col)
+            else:
+                error = UserError(f"missing value ({excerpt(cell)})", file=source, line=lines[i], field=col,
+                                  hint="every grid point needs a value")
+            faults.append((i, k, error))
+        out[:, k] = numbers.values
+    if faults:
+        raise min(faults, key=lambda f: (f[0], f[1]))[2]
     return comments, out, lines
 
 
