@@ -46,7 +46,6 @@ from .results import (
 from .settings import AuthoritySettings
 from .shifting import upshift_speeds_kmh
 from .simulate import evaluate, gear_fields, shift_events, trace
-from .uncertainty.assess import assess_uncertainty
 from .units import G_PER_KG, M_PER_KM, rad_s_to_rpm
 from .validation import validate
 from .plausibility import model_checks, result_checks, road_load_checks
@@ -559,6 +558,8 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         warnings.append(unknown)
     gsi, rule = _choose_gsi_schedule(plan, cycles)
     measured, validation = assess_measured(plan, cycles, extra)
+    from .uncertainty.assess import assess_uncertainty  # scipy.stats: only a run that computes intervals
+
     uncertainty, _ = assess_uncertainty(plan, cycles, artefacts)
 
     used: list[PluginUse] = []

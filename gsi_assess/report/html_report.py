@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import shlex
 from decimal import ROUND_HALF_UP, Decimal
 from pathlib import Path
@@ -41,7 +42,10 @@ def _render_safe(value):
     return value
 
 
+@functools.lru_cache(maxsize=1)
 def environment() -> jinja2.Environment:
+    """The templates' environment, one per process: Jinja2 compiles each template once and keeps it
+    (a fleet worker renders hundreds of reports)."""
     env = jinja2.Environment(
         finalize=_render_safe,
         loader=jinja2.FileSystemLoader(str(data_dir("templates"))),

@@ -18,7 +18,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import norm
 
 from ..units import G_PER_KG
 from .model_form import GearErrorModel, error_models
@@ -88,6 +87,8 @@ class ModelUncertainty:
         self.coefficients = self.design.coefficients(weights)
         self.idle_kg_s = self.design.idle_replicates(rng, settings.replicates)
         self.errors: dict[int, GearErrorModel] = error_models(self.design) if settings.model_form else {}
+        from scipy.stats import norm  # imported on first use: scipy.stats costs about a second
+
         self.k = float(norm.ppf(0.5 + settings.confidence / 2.0))
 
     def summary(self) -> UncertaintySummary:
