@@ -33,7 +33,8 @@ def cmd_run(args) -> int:
     from .pipeline import run_assessment
     from .settings_cli import from_args
 
-    outcome = run_assessment(args.dossier, outdir=args.output, registry=_registry(), settings=from_args(args))
+    outcome = run_assessment(args.dossier, outdir=args.output, registry=_registry(), settings=from_args(args),
+                             progress=args.progress)
     result = outcome.result
     safe = clean_text  # names come from the dossier: no control or bidi character reaches the terminal
     for key, cycle in result.cycles.items():
@@ -61,8 +62,9 @@ def cmd_validate(args) -> int:
     from .dossier import load_dossier
     from .pipeline import resolve
 
-    loaded = load_dossier(args.dossier)
-    plan = resolve(loaded, _registry())
+    with args.progress.step("resolve dossier"):
+        loaded = load_dossier(args.dossier)
+        plan = resolve(loaded, _registry(), progress=args.progress)
     files = [p for _, _, p in plan.context.inputs]
     print(clean_text(f"{loaded.path}: valid dossier (format version {loaded.dossier.format_version}); "
           f"{len(plan.schedules)} schedules, {len(plan.cycles)} cycle(s), {len(files)} further input file(s) checked"))
@@ -193,11 +195,11 @@ def _register_core(sub) -> None:
     sch.set_defaults(handler=cmd_schema)
 
 
-def _rerun_from_attachments(files: dict[str, bytes]) -> tuple[bool, str]:
+def _rerun_from_attachments(files: dict[str, bytes], progress=None) -> tuple[bool, str]:
     """``verify --rerun``: re-run the embedded dossier (the assessment stack is imported only here)."""
     from .rerun import rerun_from_attachments
 
-    return rerun_from_attachments(files)
+    return rerun_from_attachments(files, progress=progress)
 
 
 def _command_groups() -> list:
@@ -230,11 +232,27 @@ def _subcommand_parsers(parser: argparse.ArgumentParser):
                 yield from _subcommand_parsers(child)
 
 
-def _add_common_options(parser: argparse.ArgumentParser) -> None:
-    """Options every command and subcommand takes (``--help`` comes with argparse)."""
-    if "--version" not in parser._option_string_actions:
+def _add_common_options(parser: argparse.ArgumentParser, *, top: bool = False) -> None:
+    """Options every command and subcommand takes (``--help`` comes with argparse).
+
+    On subcommands the defaults are suppressed, so ``gsi-assess -v run X`` and
+    ``gsi-assess run -v X`` mean the same.
+    """
+    have = parser._option_string_actions
+    if "--version" not in have:
         parser.add_argument("--version", action="version", version=f"gsi-assess {__version__}",
                             help="print the version and exit")
+    default = {} if top else {"default": argparse.SUPPRESS}
+    if "--quiet" not in have and "--verbose" not in have:
+        group = parser.add_mutually_exclusive_group()
+        group.add_argument("-q", "--quiet", action="store_true", help="no progress display on stderr", **default)
+        group.add_argument("-v", "--verbose", action="store_true",
+                           help="print every step with its time, and at the end the total wall time split by step",
+                           **default)
+    elif "--verbose" not in have:
+        parser.add_argument("-v", "--verbose", action="store_true",
+                            help="print every step with its time, and at the end the total wall time split by step",
+                            **default)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -247,7 +265,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for register in _command_groups():
         register(sub)
-    for p in (parser, *_subcommand_parsers(parser)):
+    _add_common_options(parser, top=True)
+    for p in _subcommand_parsers(parser):
         _add_common_options(p)
     return parser
 
@@ -259,6 +278,14 @@ def _normalise(argv: list[str], parser: argparse.ArgumentParser) -> list[str]:
     if argv and not argv[0].startswith("-") and argv[0] not in commands:
         return ["run", *argv]
     return argv
+
+
+def _reporter(args):
+    """Progress for this command: bars on a terminal unless --quiet; step times with --verbose."""
+    from .progress import ConsoleReporter
+
+    quiet = getattr(args, "quiet", False)
+    return ConsoleReporter(sys.stderr, bars=False if quiet else None, verbose=getattr(args, "verbose", False))
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
@@ -274,7 +301,11 @@ def main(argv: list[str] | None = None) -> int:
         if not getattr(args, "handler", None):
             parser.print_help()
             return EXIT_USER
-        return int(args.handler(args) or 0)
+        args.progress = _reporter(args)
+        try:
+            return int(args.handler(args) or 0)
+        finally:
+            args.progress.print_summary()
     except UserError as exc:
         print(f"gsi-assess: error: {exc}", file=sys.stderr)
         return EXIT_USER

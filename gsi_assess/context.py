@@ -9,6 +9,7 @@ from typing import Any
 
 from .dossier import LoadedDossier, _loc
 from .errors import UserError
+from .progress import SILENT
 
 
 @dataclass
@@ -31,6 +32,8 @@ class RunContext:
     """Gear sequence of the baseline schedule on the cycle being run."""
     inputs: list = dataclasses.field(default_factory=list)
     """(role, path as given, resolved path) of every input file used."""
+    progress: Any = SILENT
+    """Where long work reports (:class:`gsi_assess.progress.Reporter`): ``with ctx.progress.step(...)``."""
     _cycles: dict = dataclasses.field(default_factory=dict)
 
     def at(self, field_path: str, **changes) -> "RunContext":

@@ -30,6 +30,7 @@ from .inputfiles import allowed_dirs, allowing
 from .models.base import COLD_START_LIMITATION, cold_start_model
 from .models.validity import validity_domain
 from .plugins import Registry, build_registry
+from .progress import SILENT, Reporter
 from .results import (
     AssessmentResult,
     CycleResult,
@@ -94,14 +95,15 @@ class Outcome:
     artefacts: dict
 
 
-def resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
+def resolve(loaded: LoadedDossier, registry: Registry, *, progress: Reporter = SILENT) -> Plan:
     """Resolve every plugin name and validate every plugin section of ``loaded``.
 
     An error located at a field of this dossier without a line (an unknown plugin name, say)
     gets the field's line, so every message reads ``dossier.yaml:LINE: field: what``.
+    ``progress`` is handed to the plugins through the run context (``ctx.progress``).
     """
     try:
-        return _resolve(loaded, registry)
+        return _resolve(loaded, registry, progress)
     except UserError as exc:
         raise _with_line(exc, loaded) from None
 
@@ -114,10 +116,10 @@ def _with_line(exc: UserError, loaded: LoadedDossier) -> UserError:
     return located
 
 
-def _resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
+def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> Plan:
     d = loaded.dossier
     doc = loaded.document
-    ctx = RunContext(loaded=loaded, registry=registry)
+    ctx = RunContext(loaded=loaded, registry=registry, progress=progress)
     file = str(loaded.path)
 
     model_data = None if d.model is None else d.model.model_dump()
@@ -148,11 +150,12 @@ def _resolve(loaded: LoadedDossier, registry: Registry) -> Plan:
     from_dossier = d.model is not None
     params = validate(backend.params_model, model_data, doc=doc if from_dossier else None,
                       prefix=("model",) if from_dossier else (f"<model of vehicle {d.vehicle}>",))
-    if from_dossier:
-        model = backend.build(params, vehicle, ctx.at("model"))
-    else:  # files named by the vehicle plugin's own model section live in its package, not the dossier's folder
-        with allowing([*allowed_dirs(), _package_dir(registry.entry("vehicle", d.vehicle).spec.load)]):
+    with progress.step(f"vehicle model ({backend_name})"):
+        if from_dossier:
             model = backend.build(params, vehicle, ctx.at("model"))
+        else:  # files named by the vehicle plugin's own model section live in its package, not the dossier's folder
+            with allowing([*allowed_dirs(), _package_dir(registry.entry("vehicle", d.vehicle).spec.load)]):
+                model = backend.build(params, vehicle, ctx.at("model"))
 
     plan = Plan(loaded=loaded, registry=registry, context=ctx, vehicle_section=vehicle_section,
                 vehicle_origin=origin, vehicle=vehicle, model=model, model_backend=backend_name,
@@ -467,9 +470,10 @@ def run_searches(plan: Plan, prepared: dict[str, Prepared]) -> tuple[list, list,
             cycle=p.cycle, fields=p.fields, vehicle=plan.vehicle, baseline_sequence=p.baseline,
             baseline_upshift_kmh=base_up, min_post_upshift_rpm=constraints.min_post_upshift_rpm,
             min_torque_reserve_nm=constraints.min_torque_reserve_Nm,
-            phase_names=[ph.name for ph in p.cycle.phases], progress=sys.stderr.isatty(),
+            phase_names=[ph.name for ph in p.cycle.phases], progress=plan.context.progress,
         )
-        result, extra_data = entry.spec.run(setting, params, where)
+        with plan.context.progress.step(f"search {entry.name} on {cycle_name}"):
+            result, extra_data = entry.spec.run(setting, params, where)
         results.append(result)
         chosen = getattr(params, "chosen_name", None)
         best = getattr(result, "best", None)
@@ -536,6 +540,7 @@ def _environment() -> dict[str, str]:
 
 def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
     """Run searches and every cycle; return the typed result and the artefacts report writers plot from."""
+    progress = plan.context.progress
     prepared: dict[str, Prepared] = {}
     keys: list[str] = []
     for i, (entry, _, where) in enumerate(plan.cycles):
@@ -543,7 +548,8 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         if key in prepared:
             raise plan.context.error(f"two cycles would both be reported as {key!r}", field=f"{where}.label",
                                      hint="give one of them a `label`")
-        prepared[key] = prepare_cycle(plan, i)
+        with progress.step(f"prepare {key} (per-gear physics, baseline)"):
+            prepared[key] = prepare_cycle(plan, i)
         keys.append(key)
     search_results, extra, bounds = run_searches(plan, prepared)
     cycles: dict[str, CycleResult] = {}
@@ -551,16 +557,19 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
     warnings = list(plan.warnings)
     where_of = _schedule_fields(plan)
     for key in keys:
-        cycles[key], artefacts[key] = run_cycle(plan, prepared[key], extra, bounds.get(key))
+        with progress.step(f"simulate {key}"):
+            cycles[key], artefacts[key] = run_cycle(plan, prepared[key], extra, bounds.get(key))
         warnings.extend(judge_shares(plan, key, cycles[key], where_of))
     unknown = unknown_domain_warning(plan, cycles)
     if unknown is not None:
         warnings.append(unknown)
     gsi, rule = _choose_gsi_schedule(plan, cycles)
-    measured, validation = assess_measured(plan, cycles, extra)
+    with progress.step("measured statistics and validation"):
+        measured, validation = assess_measured(plan, cycles, extra)
     from .uncertainty.assess import assess_uncertainty  # scipy.stats: only a run that computes intervals
 
-    uncertainty, _ = assess_uncertainty(plan, cycles, artefacts)
+    with progress.step("uncertainty"):
+        uncertainty, _ = assess_uncertainty(plan, cycles, artefacts)
 
     used: list[PluginUse] = []
     seen = set()
@@ -663,11 +672,13 @@ def write_outputs(plan: Plan, result: AssessmentResult, artefacts: dict, outdir:
     staging = Path(tempfile.mkdtemp(prefix=".gsi-staging-", dir=outdir))
     try:
         names: list[str] = []
-        # Writers may cache work here (e.g. figures). "signer"/"signing": the authority's loaded key and its
-        # signature settings, for writers that sign.
-        shared = {"plan": plan, "artefacts": artefacts, "signer": signer, "signing": signing}
+        # Writers may cache work here (e.g. figures) and report through "progress". "signer"/"signing": the
+        # authority's loaded key and its signature settings, for writers that sign.
+        shared = {"plan": plan, "artefacts": artefacts, "signer": signer, "signing": signing,
+                  "progress": plan.context.progress}
         for name, writer in plan.writers:
-            names.extend(writer.spec.write(result, staging, shared))
+            with plan.context.progress.step(f"write {name}"):
+                names.extend(writer.spec.write(result, staging, shared))
         final = []
         for name in names:
             target = outdir / name
@@ -712,15 +723,18 @@ def load_signer_for(plan: Plan, settings: AuthoritySettings | None):
 
 
 def run_assessment(dossier: str | Path, *, outdir: str | Path | None = None, registry: Registry | None = None,
-                   extra_plugins=(), write: bool = True, settings: AuthoritySettings | None = None) -> Outcome:
+                   extra_plugins=(), write: bool = True, settings: AuthoritySettings | None = None,
+                   progress: Reporter = SILENT) -> Outcome:
     """Load, resolve, compute and (optionally) write an assessment.
 
     :param settings: the authority's settings (signing key); needed to write a signed report.
+    :param progress: where long steps report (:mod:`gsi_assess.progress`); silent by default.
     """
-    registry = registry or build_registry(extra_plugins)
-    loaded = load_dossier(dossier)
-    plan = resolve(loaded, registry)
-    signer = load_signer_for(plan, settings) if write else None
+    with progress.step("resolve dossier"):
+        registry = registry or build_registry(extra_plugins)
+        loaded = load_dossier(dossier)
+        plan = resolve(loaded, registry, progress=progress)
+        signer = load_signer_for(plan, settings) if write else None
     result, artefacts = compute(plan)
     files: list[Path] = []
     target = None

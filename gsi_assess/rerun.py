@@ -22,8 +22,13 @@ def _find_dossier(files: dict[str, bytes]) -> str | None:
     return None
 
 
-def rerun_from_attachments(files: dict[str, bytes]) -> tuple[bool, str]:
-    """Write the embedded files to a scratch folder, re-run the dossier and compare results.json byte for byte."""
+def rerun_from_attachments(files: dict[str, bytes], progress=None) -> tuple[bool, str]:
+    """Write the embedded files to a scratch folder, re-run the dossier and compare results.json byte for byte.
+
+    :param progress: where the re-run reports its steps (:mod:`gsi_assess.progress`).
+    """
+    from .progress import SILENT
+
     from .pipeline import run_assessment
 
     dossier = _find_dossier(files)
@@ -40,7 +45,7 @@ def rerun_from_attachments(files: dict[str, bytes]) -> tuple[bool, str]:
             target.parent.mkdir(parents=True, exist_ok=True)
             target.write_bytes(data)
         try:
-            outcome = run_assessment(root / dossier, write=False)
+            outcome = run_assessment(root / dossier, write=False, progress=progress or SILENT)
         except UserError as exc:
             return False, f"the embedded dossier no longer runs: {exc}"
     again = results_json(outcome.result).encode("utf-8")

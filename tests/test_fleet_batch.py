@@ -276,7 +276,7 @@ def test_cli_batch_exit_codes(tmp_path, monkeypatch, capsys):
             return real(*args, client=c, **{k: v for k, v in kwargs.items() if k not in ("scheduler", "workers")})
 
     monkeypatch.setattr(batch, "run_batch", in_process)
-    assert cli.main(["batch", str(fleet), "-o", str(tmp_path / "out")]) == 4
+    assert cli.main(["batch", str(fleet), "-o", str(tmp_path / "out"), "--verbose"]) == 4
     captured = capsys.readouterr()
     assert "FAILED broken" in captured.err and "batch: [" in captured.err
     assert "1 ran, 0 up to date, 1 failed" in captured.out

@@ -121,7 +121,7 @@ def test_batch_runs_on_an_existing_cluster_through_scheduler(cluster, tmp_path, 
 
     fleet = _fleet(tmp_path / "in", 2)
     out = tmp_path / "out"
-    assert cli.main(["batch", str(fleet), "--scheduler", cluster, "-o", str(out)]) == 0
+    assert cli.main(["batch", str(fleet), "--scheduler", cluster, "-o", str(out), "-v"]) == 0
     captured = capsys.readouterr()
     assert f"cluster at {cluster} with 1 worker(s)" in captured.err
     assert "2 ran, 0 up to date, 0 failed" in captured.out

@@ -99,7 +99,7 @@ def test_verify_rerun_without_callback_reports_unavailable(report, pki, capsys):
 def test_verify_rerun_passes_embedded_files_to_callback(report, pki, capsys):
     seen = {}
 
-    def rerun(files):
+    def rerun(files, progress=None):
         seen.update(files)
         return True, "results identical (1 of 1 values)"
 
@@ -109,7 +109,7 @@ def test_verify_rerun_passes_embedded_files_to_callback(report, pki, capsys):
 
 
 def test_verify_rerun_with_different_results_exits_3(report, pki, capsys):
-    different = lambda files: (False, "CO2 saving 2.1 % now 2.3 %")  # noqa: E731
+    different = lambda files, progress=None: (False, "CO2 saving 2.1 % now 2.3 %")  # noqa: E731
     assert run("verify", str(report), "--trust", str(pki.root_cert), "--rerun", rerun=different) == 3
     out = capsys.readouterr().out
     assert "results DIFFER" in out and "now 2.3 %" in out

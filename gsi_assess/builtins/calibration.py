@@ -119,16 +119,20 @@ def _expand(params: RampCalibrationParams, context) -> list[tuple[str, Path, str
 
 def build_ramp_calibration(params: RampCalibrationParams, vehicle, context):
     tests = []
-    for name, path, _ in _expand(params, context):
-        try:
-            recording = read_recording(path, carbon_mass_fraction=vehicle.fuel.carbon_mass_fraction, name=name)
-        except UserError as exc:  # name the file by its full path in the message
-            raise UserError(exc.message, file=str(path), line=exc.line, field=exc.field, hint=exc.hint) from None
-        tests.extend(all_tests([recording]))
+    files = _expand(params, context)
+    with context.progress.step("read ramp recordings", total=len(files), unit="files") as task:
+        for name, path, _ in files:
+            try:
+                recording = read_recording(path, carbon_mass_fraction=vehicle.fuel.carbon_mass_fraction, name=name)
+            except UserError as exc:  # name the file by its full path in the message
+                raise UserError(exc.message, file=str(path), line=exc.line, field=exc.field, hint=exc.hint) from None
+            tests.extend(all_tests([recording]))
+            task.advance()
     idle = None if params.idle_fuel_g_s is None else params.idle_fuel_g_s / G_PER_KG
     try:
-        calibration = calibrate(tests, vehicle, selection=params.selection, fit=params.fit,
-                                extrapolate=params.extrapolate, idle_fuel_kg_s=idle)
+        with context.progress.step(f"calibrate from {len(tests)} ramp tests"):
+            calibration = calibrate(tests, vehicle, selection=params.selection, fit=params.fit,
+                                    extrapolate=params.extrapolate, idle_fuel_kg_s=idle)
     except CalibrationRefused as exc:
         raise context.error(exc.message, field=f"model.{exc.field}" if exc.field else "model", hint=exc.hint) from None
     source = params.source or calibration.describe_source()

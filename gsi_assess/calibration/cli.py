@@ -96,6 +96,12 @@ def register_cli(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser
     cal.set_defaults(handler=cmd_calibrate)
 
 
+def _progress(args):
+    from ..progress import SILENT
+
+    return getattr(args, "progress", SILENT)
+
+
 def _needs_subcommand(args) -> int:
     raise UserError("`gsi-assess dyno` needs a subcommand: simulate or map", hint="see gsi-assess dyno --help")
 
@@ -144,6 +150,7 @@ def cmd_dyno_simulate(args) -> int:
     header = provenance_lines(vehicle.name, getattr(engine, "__name__", type(engine).__name__), settings, args.seed)
     args.output.mkdir(parents=True, exist_ok=True)
     written = []
+    plan = []
     for gear in gears:
         if args.speeds_kmh:
             k = vehicle.engine_speed_per_road_speed(gear)
@@ -160,9 +167,12 @@ def cmd_dyno_simulate(args) -> int:
                 raise UserError(f"none of the --speeds-kmh can be run in gear {gear}", field="--speeds-kmh")
         else:
             speeds = default_setpoints_kmh(vehicle, gear)
-        for v in speeds:
+        plan.extend((gear, v) for v in speeds)
+    with _progress(args).step("simulate ramp tests", total=len(plan), unit="tests") as task:
+        for gear, v in plan:
             test = simulate_test(engine, vehicle, gear, v, settings, args.seed)
             written.append(test.write_csv(args.output / test.file_name, header))
+            task.advance()
     if not args.no_idle:
         test = simulate_idle(engine, vehicle, settings, args.seed)
         written.append(test.write_csv(args.output / test.file_name, header))
@@ -229,8 +239,10 @@ def cmd_calibrate(args) -> int:
         raise UserError(err["msg"].removeprefix("Value error, "), field=option) from None
     if args.idle_fuel_g_s is not None and args.idle_fuel_g_s <= 0:
         raise UserError("--idle-fuel-g-s must be positive", field="--idle-fuel-g-s")
+    progress = _progress(args)
     paths = expand_paths(args.recordings)
-    recordings = read_recordings(paths, carbon_mass_fraction=vehicle.fuel.carbon_mass_fraction)
+    with progress.step(f"read {len(paths)} recordings"):
+        recordings = read_recordings(paths, carbon_mass_fraction=vehicle.fuel.carbon_mass_fraction)
     tests = all_tests(recordings)
     mapped = sorted({t.gear for t in tests if t.gear > 0})
     if args.extrapolate is None:
@@ -238,8 +250,9 @@ def cmd_calibrate(args) -> int:
     else:
         extrapolate = args.extrapolate
     try:
-        cal = calibrate(tests, vehicle, selection=selection, extrapolate=extrapolate,
-                        idle_fuel_kg_s=None if args.idle_fuel_g_s is None else args.idle_fuel_g_s / G_PER_KG)
+        with progress.step(f"calibrate from {len(tests)} ramp tests"):
+            cal = calibrate(tests, vehicle, selection=selection, extrapolate=extrapolate,
+                            idle_fuel_kg_s=None if args.idle_fuel_g_s is None else args.idle_fuel_g_s / G_PER_KG)
     except CalibrationRefused as exc:
         raise UserError(exc.message, field=_FIELD_TO_OPTION.get(exc.field or "", exc.field), hint=exc.hint) from None
 

@@ -25,7 +25,7 @@ import time
 import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any
 
 from .. import __version__
 from ..errors import UserError
@@ -101,21 +101,36 @@ def default_outdir(batch: BatchInput) -> Path:
     return (batch.source.parent if batch.source is not None else Path.cwd()) / DEFAULT_OUTDIR
 
 
-class Progress:
-    """Progress lines on a stream (stderr): one per finished dossier."""
+def _reporter(progress):
+    """A :class:`~gsi_assess.progress.Reporter` for ``run_batch``'s ``progress`` argument."""
+    from ..progress import SILENT, ConsoleReporter
 
-    def __init__(self, stream: TextIO | None, total: int) -> None:
-        self.stream = stream
+    if progress is None:
+        return SILENT
+    if hasattr(progress, "step"):
+        return progress
+    return ConsoleReporter(progress, bars=False, verbose=True)  # a plain stream: one line per dossier
+
+
+class Progress:
+    """The batch's progress: a bar over the dossiers, and with ``--verbose`` one line per finished dossier."""
+
+    def __init__(self, reporter, total: int) -> None:
+        from ..progress import NO_TASK
+
+        self.reporter = reporter
+        self.task = NO_TASK  # the bar's task while the batch runs
         self.total = total
         self.done = 0
         self.width = len(str(total))
 
     def say(self, text: str) -> None:
-        if self.stream is not None:
-            print(f"batch: {text}", file=self.stream, flush=True)
+        self.reporter.log(f"batch: {text}")
 
     def finished(self, d: DossierOutcome) -> None:
         self.done += 1
+        self.task.advance()
+        self.task.note(f"{d.item.key} {d.status}")
         if d.status == STATUS_FAILED:
             detail = d.error or ""
         elif d.status == STATUS_SKIPPED:
@@ -277,7 +292,7 @@ def _from_report(item: BatchItem, outdir: Path, report: dict, reason: str | None
 
 def run_batch(inputs: list[str | Path] | BatchInput, *, outdir: str | Path | None = None, client=None,
               scheduler: str | None = None, workers: int | None = None, force: bool = False,
-              progress: TextIO | None = sys.stderr, settings=None) -> BatchOutcome:
+              progress: Any = sys.stderr, settings=None) -> BatchOutcome:
     """Assess many dossiers on Dask and write the fleet outputs.
 
     :param inputs: dossier files, folders of dossiers, or one fleet file (see
@@ -287,7 +302,8 @@ def run_batch(inputs: list[str | Path] | BatchInput, *, outdir: str | Path | Non
         (an existing cluster) or for a new ``LocalCluster`` of ``workers`` processes (default:
         one per core).
     :param force: run every dossier, even those whose outputs are up to date.
-    :param progress: stream for progress lines (None: quiet).
+    :param progress: a :class:`~gsi_assess.progress.Reporter` (a bar over the dossiers), a stream for one
+        line per dossier, or None (quiet).
     :param settings: the authority's :class:`~gsi_assess.settings.AuthoritySettings` (signing key for
         each dossier's report.pdf and the fleet's fleet-report.pdf).
     :raises UserError: for bad batch input (no partial outputs are written then).
@@ -298,10 +314,30 @@ def run_batch(inputs: list[str | Path] | BatchInput, *, outdir: str | Path | Non
     signer = authority_signer(batch, settings)
     settings_data = None if settings is None else settings.model_dump(mode="json")
     out = Path(outdir).resolve() if outdir is not None else default_outdir(batch).resolve()
-    meter = Progress(progress, len(batch.items))
+    reporter = _reporter(progress)
+    meter = Progress(reporter, len(batch.items))
     for path in batch.ignored:
         meter.say(f"ignored {path} (not a dossier)")
+    with reporter.step("assess dossiers", total=len(batch.items), unit="dossiers") as task:
+        meter.task = task
+        outcomes, cluster = _assess_all(batch, out, force, client, scheduler, workers, meter, settings_data)
 
+    ordered = [outcomes[item.key] for item in batch.items]
+    summary = build_summary(batch, ordered)
+    seconds = time.perf_counter() - started
+    with reporter.step("fleet summary and report"):
+        files = write_fleet_outputs(summary, out, _batch_record(ordered, summary, cluster, seconds), batch,
+                                    signer=signer, signing=None if settings is None else settings.signing)
+    outcome = BatchOutcome(outdir=out, dossiers=ordered, summary=summary, files=files, cluster=cluster,
+                           seconds=seconds)
+    meter.say(f"{outcome.count(STATUS_RAN)} ran, {outcome.count(STATUS_SKIPPED)} up to date, "
+              f"{outcome.count(STATUS_FAILED)} failed in {seconds:.1f} s; fleet outputs in {out}")
+    return outcome
+
+
+def _assess_all(batch: BatchInput, out: Path, force: bool, client, scheduler, workers, meter: Progress,
+                settings_data: dict | None) -> tuple[dict[str, "DossierOutcome"], str]:
+    """Skip the dossiers that are up to date, run the others on Dask; their outcomes and the cluster used."""
     outcomes: dict[str, DossierOutcome] = {}
     todo: list[tuple[BatchItem, Path, str | None]] = []
     for item in batch.items:
@@ -328,17 +364,7 @@ def run_batch(inputs: list[str | Path] | BatchInput, *, outdir: str | Path | Non
                 _run_on(own, todo, outcomes, meter, len(batch.items) - len(todo), settings_data)
     else:
         meter.say(f"{len(batch.items)} dossier(s), all up to date")
-
-    ordered = [outcomes[item.key] for item in batch.items]
-    summary = build_summary(batch, ordered)
-    seconds = time.perf_counter() - started
-    files = write_fleet_outputs(summary, out, _batch_record(ordered, summary, cluster, seconds), batch,
-                                signer=signer, signing=None if settings is None else settings.signing)
-    outcome = BatchOutcome(outdir=out, dossiers=ordered, summary=summary, files=files, cluster=cluster,
-                           seconds=seconds)
-    meter.say(f"{outcome.count(STATUS_RAN)} ran, {outcome.count(STATUS_SKIPPED)} up to date, "
-              f"{outcome.count(STATUS_FAILED)} failed in {seconds:.1f} s; fleet outputs in {out}")
-    return outcome
+    return outcomes, cluster
 
 
 def _run_on(client, todo, outcomes: dict, meter: Progress, skipped: int, settings: dict | None) -> None:

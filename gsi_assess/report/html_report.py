@@ -106,7 +106,8 @@ def _calibration_figures(context: dict) -> dict:
         from . import calibration_figures
 
         plan = context["plan"]
-        context["calibration_figures"] = calibration_figures.figure_set(plan.model, plan.vehicle)
+        with _progress(context).step("calibration figures"):
+            context["calibration_figures"] = calibration_figures.figure_set(plan.model, plan.vehicle)
     return context["calibration_figures"]
 
 
@@ -124,8 +125,15 @@ def cross_cycle_names(result: AssessmentResult) -> list[str]:
 def _figures(result: AssessmentResult, context: dict) -> dict:
     """The figures, drawn once per run and shared by the HTML and PDF writers."""
     if "figures" not in context:
-        context["figures"] = figure_set(result, context["artefacts"], context["plan"])
+        with _progress(context).step("figures"):
+            context["figures"] = figure_set(result, context["artefacts"], context["plan"])
     return context["figures"]
+
+
+def _progress(context: dict):
+    from ..progress import SILENT
+
+    return context.get("progress", SILENT)
 
 
 def reproduce_command(plan) -> str:

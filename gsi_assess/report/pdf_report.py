@@ -45,13 +45,18 @@ def attachments_for(result: AssessmentResult, plan) -> list[tuple[str, bytes, st
     return items
 
 
-def render_and_sign(html: str, attachments, signer, signing, *, fixed_time, location: str | None) -> bytes:
+def render_and_sign(html: str, attachments, signer, signing, *, fixed_time, location: str | None,
+                    progress=None) -> bytes:
     """Render ``html`` with its attachments and sign it (the same path for dossier and fleet reports)."""
+    from ..progress import SILENT
     from ..signing.pdf import render_pdf, sign_pdf
 
-    pdf = render_pdf(html, base_url=".", attachments=attachments, fixed_time=fixed_time)
-    return sign_pdf(pdf, signer, reason=signing.reason, location=signing.location or location or None,
-                    signing_time=dt.datetime.now(dt.timezone.utc).replace(microsecond=0))
+    progress = progress or SILENT
+    with progress.step("render PDF"):
+        pdf = render_pdf(html, base_url=".", attachments=attachments, fixed_time=fixed_time)
+    with progress.step("sign PDF"):
+        return sign_pdf(pdf, signer, reason=signing.reason, location=signing.location or location or None,
+                        signing_time=dt.datetime.now(dt.timezone.utc).replace(microsecond=0))
 
 
 def write_pdf(result: AssessmentResult, staging: Path, context: dict) -> list[str]:
@@ -72,6 +77,6 @@ def write_pdf(result: AssessmentResult, staging: Path, context: dict) -> list[st
     html = render_html(result, context, for_pdf=True, manifest=manifest, signer=signer)
     report_day = dt.datetime.combine(d.assessment.report_date, dt.time(12, 0), tzinfo=dt.timezone.utc)
     signed = render_and_sign(html, attachments, signer, signing, fixed_time=report_day,
-                             location=d.assessment.place)
+                             location=d.assessment.place, progress=context.get("progress"))
     (staging / REPORT_FILE).write_bytes(signed)
     return [REPORT_FILE]

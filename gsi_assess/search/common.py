@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from ..shifting import threshold_gears
 from ..simulate import evaluate
+from ..progress import SILENT
 from ..units import G_PER_KG, KMH_PER_M_S, RPM_PER_RAD_S, rpm_to_rad_s
 from .outcome import FoundSchedule
 from .problem import ThresholdProblem
@@ -28,7 +30,8 @@ class SearchSetting:
     min_post_upshift_rpm: float | None
     min_torque_reserve_nm: float | None
     phase_names: list[str]
-    progress: bool = False
+    progress: Any = SILENT
+    """Where the search reports its progress (:class:`gsi_assess.progress.Reporter`)."""
 
     def problem(self, hysteresis_kmh: float) -> ThresholdProblem:
         return ThresholdProblem(self.fields, self.baseline_sequence.declutched, hysteresis_kmh / KMH_PER_M_S)

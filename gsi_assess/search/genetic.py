@@ -93,8 +93,9 @@ def run_genetic(setting: SearchSetting, params: GeneticParams, field: str = "sea
             out["G"] = constraints
             seen.append((x.copy(), r))
 
-    result = minimize(_Shifts(), NSGA2(pop_size=params.population), ("n_gen", params.generations),
-                      seed=params.seed, verbose=False)
+    with setting.progress.step("NSGA-II", total=params.generations, unit="generations") as task:
+        result = minimize(_Shifts(), NSGA2(pop_size=params.population), ("n_gen", params.generations),
+                          seed=params.seed, verbose=False, callback=lambda algorithm: task.advance())
     del result
     xs = np.concatenate([s[0] for s in seen])
     fuel = np.concatenate([s[1]["fuel_kg_by_phase"] for s in seen])

@@ -17,7 +17,6 @@ found exactly by dynamic programming along the gear chain.
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -387,17 +386,15 @@ def run_grid(setting: SearchSetting, params: GridParams, field: str = "search", 
     kept: dict[str, list] = {key: [] for key in KEPT_KEYS}
     rejected = dict.fromkeys(REJECTION_KEYS, 0)
     viable = 0
-    show = setting.progress and total > 4 * ENUMERATION_BLOCK
-    for (_, stop), block in zip(spans, (map_blocks or serial_map_blocks)(reduce_block, shared, spans), strict=True):
-        for key in REJECTION_KEYS:
-            rejected[key] += block["rejected"][key]
-        viable += block["viable"]
-        for key in KEPT_KEYS:
-            kept[key].append(block[key])
-        if show:
-            print(f"\rgrid: {stop:,} / {total:,} schedules", end="", file=sys.stderr, flush=True)
-    if show:
-        print(file=sys.stderr)
+    with setting.progress.step("grid", total=total, unit="schedules") as task:
+        blocks = (map_blocks or serial_map_blocks)(reduce_block, shared, spans)
+        for (start, stop), block in zip(spans, blocks, strict=True):
+            for key in REJECTION_KEYS:
+                rejected[key] += block["rejected"][key]
+            viable += block["viable"]
+            for key in KEPT_KEYS:
+                kept[key].append(block[key])
+            task.advance(stop - start)
 
     if viable == 0:
         raise UserError(

@@ -61,8 +61,12 @@ class GsiSearchResult(Out):
 def run_gsi_search(setting: SearchSetting, params: GsiSearchParams, field: str = "search") -> GsiSearchResult:
     combos = list(itertools.product(params.min_reserve_Nm, params.min_upshift_rpm, params.dwell_s))
     declutched = setting.baseline_sequence.declutched
-    gears = np.stack([gsi_gears(setting.fields, declutched, min_reserve_nm=r, min_upshift_rpm=n, dwell_s=d)
-                      for r, n, d in combos])
+    rows = []
+    with setting.progress.step("GSI logic", total=len(combos), unit="calibrations") as task:
+        for r, n, d in combos:
+            rows.append(gsi_gears(setting.fields, declutched, min_reserve_nm=r, min_upshift_rpm=n, dwell_s=d))
+            task.advance()
+    gears = np.stack(rows)
     batch = evaluate(setting.fields, gears)
     limit = setting.min_post_upshift_rad_s
     evaluated = []

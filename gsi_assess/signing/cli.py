@@ -30,10 +30,11 @@ __all__ = [
 EXIT_OK = 0
 EXIT_VERIFICATION_FAILED = 3
 
-RerunCallback = Callable[[dict[str, bytes]], tuple[bool, str]]
-"""``fn(attachments) -> (identical, message)``: re-run the assessment from the
-embedded files (name -> bytes, manifest excluded) and compare with the results
-recorded in them.  ``message`` is one or a few lines for the user."""
+RerunCallback = Callable[..., tuple[bool, str]]
+"""``fn(attachments, progress=None) -> (identical, message)``: re-run the assessment
+from the embedded files (name -> bytes, manifest excluded) and compare with the
+results recorded in them, reporting its steps to ``progress``
+(:mod:`gsi_assess.progress`).  ``message`` is one or a few lines for the user."""
 
 
 def register_cli(subparsers, *, rerun: RerunCallback | None = None) -> None:
@@ -90,7 +91,11 @@ def cmd_keygen(args: argparse.Namespace) -> int:
 def cmd_verify(args: argparse.Namespace) -> int:
     from .verify import extract_attachments, verify_pdf
 
-    report = verify_pdf(args.report, trust_roots=args.trust)
+    from ..progress import SILENT
+
+    progress = getattr(args, "progress", SILENT)
+    with progress.step("verify signature"):
+        report = verify_pdf(args.report, trust_roots=args.trust)
 
     rerun: dict | None = None
     callback = getattr(args, "rerun_callback", None)
@@ -102,7 +107,8 @@ def cmd_verify(args: argparse.Namespace) -> int:
         elif not report.ok:
             rerun["message"] = "skipped: the report did not verify, its inputs are not trustworthy"
         else:
-            identical, message = callback(extract_attachments(args.report))
+            with progress.step("re-run the embedded dossier"):
+                identical, message = callback(extract_attachments(args.report), progress=progress)
             rerun["ok"] = bool(identical)
             rerun["message"] = message
 
