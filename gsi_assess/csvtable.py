@@ -2,12 +2,13 @@
 
 :func:`read_table` splits a CSV text into ``#`` comment lines, the header and the data rows, and
 keeps the file line of every row, so that every message about a cell can name its line and
-column. Cells are tokenised by pyarrow's CSV reader (C++, multithreaded) and numbers converted by
-its cast, where the text allows: where a cell is one that pyarrow would read differently from
-Python's ``float`` (surrounding spaces, ``1_000``) that column is converted by ``float`` instead,
-so the numbers are always Python's. Anything unusual about the layout — rows of another width,
-quoted line breaks, comment or blank lines between data rows, line breaks other than LF and CRLF —
-makes the whole file go through Python's :mod:`csv` module instead: the same cells, more slowly.
+column. Files of a megabyte or more (long recorded trips) have their cells tokenised by pyarrow's
+CSV reader (C++, multithreaded) and their numbers converted by its cast, where the text allows;
+where a cell is one pyarrow would read differently from Python's ``float`` (surrounding spaces,
+``1_000``), that column is converted as Python does instead, so the numbers are always Python's.
+Smaller files, and anything unusual about the layout — rows of another width, quotes, comment or
+blank lines between data rows, line breaks other than LF and CRLF — go through Python's :mod:`csv`
+module and numpy's conversion (which reads numbers as ``float`` does): the same cells and numbers.
 
 The reader reports nothing itself: callers check the cells (each kind of file has its own rules
 and messages) through :meth:`CsvTable.numbers`, :meth:`CsvTable.strings` and
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 import csv
 import io
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -26,6 +28,10 @@ import numpy as np
 _PYTHON_ONLY = tuple(c.encode("utf-8") for c in '"\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029')
 """What sends a file down the Python path: quotes, and the characters other than LF that
 ``str.splitlines`` breaks lines at (the CR of a CRLF is removed before the check)."""
+
+FAST_MIN_BYTES = 1 << 20
+"""Files smaller than this are read by Python alone: they take milliseconds either way, and pyarrow
+would add its import (a tenth of a second) and some 40 MiB to the process."""
 
 _BLANK = np.zeros(256, dtype=bool)
 _BLANK[[9, 10, 11, 12, 13, 32]] = True
@@ -86,7 +92,7 @@ class CsvTable:
             return np.array([s.strip() for s in data], dtype=object)
         import pyarrow.compute as pc
 
-        return np.asarray(pc.utf8_trim_whitespace(data).to_numpy(zero_copy_only=False), dtype=object)
+        return np.array(pc.utf8_trim_whitespace(data).to_pylist(), dtype=object)
 
     def cell(self, row: int, column: int) -> str:
         """One cell, stripped ('' where the row is shorter)."""
@@ -105,40 +111,68 @@ class CsvTable:
 
 
 def _arrow_numbers(data, missing: tuple[str, ...]) -> Numbers | None:
-    """The column converted by pyarrow, or None if some cell needs Python's ``float``."""
+    """The column converted by pyarrow, or None if some cell needs Python's ``float``.
+
+    Only arrow's own arrays and plain numpy are used on the way (no Python values handed to pyarrow,
+    no ``to_numpy``): those would make pyarrow import pandas, some 40 MiB, for nothing.
+    """
     import pyarrow as pa
     import pyarrow.compute as pc
 
-    trimmed = pc.utf8_trim_whitespace(data)
+    whole = data.combine_chunks() if isinstance(data, pa.ChunkedArray) else data
+    n = len(whole)
+    try:  # the usual column: plain numbers, nothing missing
+        plain = pc.cast(whole, pa.float64())
+    except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
+        plain = None
+    if plain is not None:
+        out = np.frombuffer(plain.buffers()[1], dtype=np.float64, count=n, offset=8 * plain.offset).copy()
+        if not (missing and np.isnan(out).any()):  # a 'nan' cell may be a missing-value token
+            return Numbers(values=out, missing=np.zeros(n, dtype=bool), bad=np.zeros(n, dtype=bool))
+    trimmed = pc.utf8_trim_whitespace(whole)
     if missing:
-        is_missing = pc.is_in(pc.utf8_lower(trimmed), value_set=pa.array(list(missing), pa.string()))
-        to_convert = pc.if_else(is_missing, pa.scalar(None, pa.string()), trimmed)
-        missing_mask = np.asarray(is_missing.to_numpy(zero_copy_only=False), dtype=bool)
+        pattern = "^(" + "|".join(re.escape(token) for token in missing) + ")$"
+        is_missing = pc.match_substring_regex(pc.utf8_lower(trimmed), pattern=pattern)
+        to_convert = pc.if_else(is_missing, pa.nulls(n, pa.string()), trimmed)
+        missing_mask = _bools(is_missing)
     else:
         to_convert = trimmed
-        missing_mask = np.zeros(len(data), dtype=bool)
+        missing_mask = np.zeros(n, dtype=bool)
     try:
         values = pc.cast(to_convert, pa.float64())
     except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
         return None
-    out = np.asarray(values.to_numpy(zero_copy_only=False), dtype=np.float64)
-    return Numbers(values=out, missing=missing_mask, bad=np.zeros(len(out), dtype=bool))
+    out = np.frombuffer(values.buffers()[1], dtype=np.float64, count=n, offset=8 * values.offset).copy()
+    if values.null_count:
+        out[~_bools(values.is_valid())] = np.nan
+    return Numbers(values=out, missing=missing_mask, bad=np.zeros(n, dtype=bool))
+
+
+def _bools(mask) -> np.ndarray:
+    """A pyarrow boolean array as numpy (through uint8: arrow packs booleans in bits)."""
+    import pyarrow as pa
+    import pyarrow.compute as pc
+
+    as_bytes = pc.cast(mask, pa.uint8())
+    return np.frombuffer(as_bytes.buffers()[1], dtype=np.uint8, count=len(as_bytes), offset=as_bytes.offset) != 0
 
 
 def _python_numbers(cells: list[str], missing: tuple[str, ...]) -> Numbers:
-    values = np.full(len(cells), np.nan)
-    missing_mask = np.zeros(len(cells), dtype=bool)
-    bad = np.zeros(len(cells), dtype=bool)
     tokens = set(missing)
-    for i, cell in enumerate(cells):
-        text = cell.strip()
-        if text.lower() in tokens:
-            missing_mask[i] = True
-            continue
-        try:
-            values[i] = float(text)
-        except ValueError:
-            bad[i] = True
+    stripped = [cell.strip() for cell in cells]
+    missing_mask = np.array([s.lower() in tokens for s in stripped], dtype=bool) if tokens else \
+        np.zeros(len(cells), dtype=bool)
+    present = [s for s, m in zip(stripped, missing_mask) if not m] if missing_mask.any() else stripped
+    values = np.full(len(cells), np.nan)
+    bad = np.zeros(len(cells), dtype=bool)
+    try:
+        values[~missing_mask] = np.array(present, dtype=np.float64)  # numpy reads numbers as float() does
+    except ValueError:
+        for i in np.flatnonzero(~missing_mask).tolist():
+            try:
+                values[i] = float(stripped[i])
+            except ValueError:
+                bad[i] = True
     return Numbers(values=values, missing=missing_mask, bad=bad)
 
 
@@ -159,7 +193,7 @@ def read_table(text: str, *, delimiter: str | None = ",") -> CsvTable:
     if text.startswith("\ufeff"):
         text = text[1:]
     raw = text.replace("\r\n", "\n").encode("utf-8")
-    if not any(mark in raw for mark in _PYTHON_ONLY):
+    if len(raw) >= FAST_MIN_BYTES and not any(mark in raw for mark in _PYTHON_ONLY):
         table = _fast_table(raw, delimiter)
         if table is not None:
             return table

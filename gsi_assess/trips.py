@@ -67,7 +67,6 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from .cycle import DriveCycle, Phase
 from .csvtable import CsvSyntaxError, CsvTable, read_table
@@ -666,7 +665,12 @@ def load_trip(
                         field=columns.time)
     grid = np.arange(samples + 1) / hz
     speed_m_s = s.speed_kmh / KMH_PER_M_S
-    if interpolation == "pchip":
+    at_rate = len(grid) == len(s.time) and np.array_equal(grid + origin, s.time)
+    if at_rate:  # recorded at the target rate: both interpolations pass through every sample
+        new_speed = np.maximum(speed_m_s, 0.0)
+    elif interpolation == "pchip":
+        from scipy.interpolate import PchipInterpolator  # scipy.interpolate: only for resampling
+
         new_speed = np.maximum(PchipInterpolator(s.time, speed_m_s)(grid + origin), 0.0)
     else:
         new_speed = np.interp(grid + origin, s.time, speed_m_s)

@@ -26,9 +26,10 @@ def test_comments_header_and_rows_keep_their_file_lines():
     CLEAN.replace("0.1,1.5", '"0.1","1.5"'),  # quoted: Python path
     "\ufeff" + CLEAN,
 ])
-def test_the_fast_and_the_python_paths_give_the_same_table(text):
+def test_the_fast_and_the_python_paths_give_the_same_table(text, monkeypatch):
     from gsi_assess import csvtable
 
+    monkeypatch.setattr(csvtable, "FAST_MIN_BYTES", 0)  # pyarrow for any size
     fast = read_table(text)
     slow = csvtable._python_table(text.lstrip("\ufeff"), ",")
     assert fast.header == slow.header and fast.header_line == slow.header_line
@@ -38,12 +39,20 @@ def test_the_fast_and_the_python_paths_give_the_same_table(text):
         assert np.array_equal(fast.numbers(j).values, slow.numbers(j).values, equal_nan=True)
 
 
-def test_numbers_are_pythons_floats_where_the_fast_cast_would_differ():
+def test_numbers_are_pythons_floats_where_the_fast_cast_would_differ(monkeypatch):
+    from gsi_assess import csvtable
+
+    monkeypatch.setattr(csvtable, "FAST_MIN_BYTES", 0)
     t = read_table("a,b\n 1_000 ,2\n3 , 4\n")
+    assert not isinstance(t._columns[0], list)  # read by pyarrow, converted by Python
     assert t.numbers(0).values.tolist() == [1000.0, 3.0] and t.numbers(1).values.tolist() == [2.0, 4.0]
 
 
-def test_missing_tokens_and_unreadable_cells_are_told_apart():
+@pytest.mark.parametrize("fast", [False, True])
+def test_missing_tokens_and_unreadable_cells_are_told_apart(fast, monkeypatch):
+    from gsi_assess import csvtable
+
+    monkeypatch.setattr(csvtable, "FAST_MIN_BYTES", 0 if fast else 1 << 20)
     t = read_table("a\n1\nNaN\nn/a\n\nx\n12,5\n")
     n = t.numbers(0, missing=("", "nan", "n/a"))
     assert n.missing.tolist() == [False, True, True, False, False]
@@ -76,6 +85,11 @@ def test_a_line_csv_cannot_read_names_its_line():
 def test_a_long_file_is_read_fast_path_and_whole():
     n = 200_000
     text = "t,v\n" + "".join(f"{i / 10:.1f},{(i % 977) / 7:.3f}\n" for i in range(n))
+    text = text.replace("\n0.5,", "\n 0.5 ,", 1).replace("\n0.7,", "\nNA,", 1)
     t = read_table(text)
+    assert not isinstance(t._columns[0], list)  # a file this size goes through pyarrow
     assert t.rows == n and t.lines[-1] == n + 1
     assert t.numbers(1).values[976] == float(f"{976 / 7:.3f}")
+    time = t.numbers(0, missing=("na",))
+    assert time.values[5] == 0.5 and time.missing.tolist()[:8] == [False] * 7 + [True]
+    assert np.isnan(time.values[7]) and not time.bad.any()
