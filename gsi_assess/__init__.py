@@ -1,8 +1,9 @@
 """gsi-assess: how much fuel and CO2 does a gear shift indicator save?
 
-The public API is small: :func:`gsi_assess.pipeline.run_assessment`, the
-``hookimpl`` marker for plugins, and the typed results in
-:mod:`gsi_assess.results`.
+The public API: :func:`run`, :func:`load` and :func:`read_results` (:mod:`gsi_assess.api`), whose
+:class:`Results` hold the typed results (:mod:`gsi_assess.results`) and give them as pandas
+DataFrames; the ``hookimpl`` marker for plugins. Names are imported on first use, so
+``import gsi_assess`` stays cheap.
 """
 
 from importlib.metadata import PackageNotFoundError, version as _dist_version
@@ -20,4 +21,10 @@ try:
 except PackageNotFoundError:  # running from a source tree that was never installed
     __version__ = "0.0.0+source"
 
-__all__ = ["PROJECT_NAME", "__version__", "hookimpl"]
+from .lazy import lazy_exports
+
+_EXPORTS = {"Assessment": "api", "Results": "api", "load": "api", "read_results": "api", "run": "api"}
+
+__all__ = ["PROJECT_NAME", "__version__", "hookimpl", *sorted(_EXPORTS)]
+
+__getattr__ = lazy_exports(__name__, _EXPORTS)
