@@ -340,6 +340,10 @@ class ValiditySettings(Strict):
     outside_domain_limit_pct: float = Field(1.0, ge=0, le=100, description="Largest share of a schedule's fuel on a "
                                                                            "cycle that may be computed outside the "
                                                                            "model's validity domain [%] (default 1).")
+    validation_error_limit_pct: float = Field(5.0, gt=0, le=100, description="Model validation: a phase whose "
+                                                                             "simulated fuel misses the measured "
+                                                                             "mean by more than this is flagged "
+                                                                             "in the verdict [%] (default 5).")
 
 
 class StatisticsSection(Strict):

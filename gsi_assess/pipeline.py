@@ -50,6 +50,7 @@ from .simulate import evaluate, gear_fields, shift_events, trace
 from .units import G_PER_KG, M_PER_KM, rad_s_to_rpm
 from .validation import validate
 from .plausibility import model_checks, result_checks, road_load_checks
+from .verdict import build_verdict
 from .validity import check_vehicle_full_load, domain_shares, judge_shares, unknown_domain_warning
 
 DEPENDENCIES = ("numpy", "scipy", "pandas", "pydantic", "pluggy", "PyYAML", "Jinja2", "matplotlib", "weasyprint",
@@ -383,16 +384,8 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
         shifts_by_phase = {p.name: int((up_all[k] | down_all[k])[fields.phase_index == j].sum())
                            for j, p in enumerate(phases)}
         infeasible_total = int(batch.infeasible[k])
-        violations = []
-        if infeasible_total:
-            violations.append(f"{infeasible_total} infeasible samples")
-        if constraints.min_post_upshift_rpm is not None and post_rpm is not None \
-                and post_rpm < constraints.min_post_upshift_rpm - 1e-6:
-            violations.append(f"post-upshift engine speed {post_rpm:.0f} rpm < {constraints.min_post_upshift_rpm:g} rpm")
         r_min = _none_if_nan(batch.reserve_min_nm[k])
-        if constraints.min_torque_reserve_Nm is not None and r_min is not None \
-                and r_min < constraints.min_torque_reserve_Nm:
-            violations.append(f"torque reserve {r_min:.1f} N·m < {constraints.min_torque_reserve_Nm:g} N·m")
+        violations = constraint_violations(constraints, infeasible_total, post_rpm, r_min)
         ups = upshift_speeds_kmh(gears[k], fields.speed_m_s, fields.standstill)
         results[name] = ScheduleResult(
             name=name,
@@ -443,6 +436,22 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
     artefacts = {"cycle": cycle, "fields": fields, "traces": traces, "dp_trace": traces_bound,
                  "sequences": {n: sequences[n].gear for n in names}}
     return cycle_result, artefacts
+
+
+def constraint_violations(constraints, infeasible: int, post_upshift_rpm: float | None,
+                          reserve_min_nm: float | None) -> list[str]:
+    """Why a schedule misses the dossier's drivability limits (empty when it meets them)."""
+    violations = []
+    if infeasible:
+        violations.append(f"{infeasible} infeasible samples")
+    if constraints.min_post_upshift_rpm is not None and post_upshift_rpm is not None \
+            and post_upshift_rpm < constraints.min_post_upshift_rpm - 1e-6:
+        violations.append(f"post-upshift engine speed {post_upshift_rpm:.0f} rpm < "
+                          f"{constraints.min_post_upshift_rpm:g} rpm")
+    if constraints.min_torque_reserve_Nm is not None and reserve_min_nm is not None \
+            and reserve_min_nm < constraints.min_torque_reserve_Nm:
+        violations.append(f"torque reserve {reserve_min_nm:.1f} N·m < {constraints.min_torque_reserve_Nm:g} N·m")
+    return violations
 
 
 def _kind_saving(fuel_g, base_g, phases, kind: str) -> float:
@@ -623,6 +632,7 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         warnings=warnings,
     )
     result.warnings.extend(result_checks(result, plan, artefacts))
+    result.verdict = build_verdict(plan, result, prepared)
     return result, artefacts
 
 

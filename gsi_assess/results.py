@@ -200,6 +200,119 @@ class InputFile(Out):
     sha256: str
 
 
+class BaselineStatus(Out):
+    """Whether a cycle's baseline can be driven as defined and meets the drivability limits."""
+
+    name: str = Field(description="Baseline schedule name.")
+    definition: str = Field(description="What the baseline is, in one phrase.")
+    feasible: bool = Field(description="No infeasible sample.")
+    meets_constraints: bool = Field(description="Feasible and within the dossier's drivability limits.")
+    constraint_violations: list[str] = Field(description="Why not, if it does not.")
+    infeasible_samples: int = Field(description="Infeasible samples.")
+    infeasible_s: float = Field(description="Infeasible time [s].")
+    min_post_upshift_rpm: float | None = Field(description="Lowest engine speed right after an upshift [rpm].")
+
+
+class ReferenceSaving(Out):
+    """The judged schedule's saving against another reading of the baseline, labelled with its definition."""
+
+    name: str = Field(description="Label, e.g. 'STD (R83 speeds)'.")
+    reading: str = Field(description="'times' or 'speeds': how R83's prescription is carried onto the trace.")
+    definition: str = Field(description="The reading, in one phrase.")
+    role: str = Field(description="'legal baseline' (the dossier's) or 'comparison'.")
+    upshift_kmh: list[float] | None = Field(None, description="Upshift speeds into gears 2…G [km/h], where the "
+                                                              "reading has them.")
+    fuel_g: dict[str, float] = Field(description="Fuel of the reference per phase and 'total' [g].")
+    co2_g_km: float = Field(description="CO2 of the reference [g/km].")
+    feasible: bool = Field(description="No infeasible sample.")
+    meets_constraints: bool = Field(description="Feasible and within the drivability limits.")
+    constraint_violations: list[str] = Field(description="Why not, if it does not.")
+    infeasible_samples: int = Field(description="Infeasible samples.")
+    min_post_upshift_rpm: float | None = Field(description="Lowest engine speed right after an upshift [rpm].")
+    min_torque_reserve_Nm: float | None = Field(description="Lowest torque reserve under traction [N·m].")
+    saving_pct: dict[str, float] | None = Field(description="The judged schedule's fuel saving against this "
+                                                            "reference per phase and 'total' [%].")
+    co2_saving_g_km: float | None = Field(description="The judged schedule's CO2 saving against it [g/km].")
+
+
+class CycleVerdict(Out):
+    """The verdict on one cycle: the judged schedule against the baseline, with what limits it."""
+
+    cycle: str = Field(description="Key of the cycle in results.cycles.")
+    baseline: BaselineStatus
+    schedule: str | None = Field(description="The schedule judged (None: not applicable on this cycle).")
+    schedule_feasible: bool | None = Field(description="The judged schedule has no infeasible sample.")
+    schedule_meets_constraints: bool | None = Field(description="It is feasible and within the limits.")
+    schedule_violations: list[str] = Field(default_factory=list, description="Why not, if it is not.")
+    fuel_g: dict[str, float] | None = Field(description="Total fuel of the judged schedule and of the baseline "
+                                                        "[g]: {'schedule': …, 'baseline': …}.")
+    saving_pct: float | None = Field(description="Modelled fuel saving against the baseline, total [%].")
+    saving_by_phase_pct: dict[str, float] = Field(default_factory=dict, description="The same per phase [%].")
+    co2_saving_g_km: float | None = Field(description="Modelled CO2 saving against the baseline [g/km].")
+    saving_interval_pct: list[float] | None = Field(None, description="Interval of the modelled saving [%] (low, "
+                                                                      "high) from the uncertainty analysis; None "
+                                                                      "where none was computed.")
+    references: list[ReferenceSaving] = Field(default_factory=list, description="The saving against the other "
+                                                                                "reading of the baseline (R83 "
+                                                                                "times and speeds), each labelled.")
+    outside_domain_fuel_pct: dict[str, float | None] = Field(default_factory=dict, description="Share of the fuel "
+                                                             "of the judged schedule and of the baseline computed "
+                                                             "outside the model's validity domain [%].")
+    caveats: list[str] = Field(default_factory=list, description="What limits this cycle's verdict, one sentence "
+                                                                 "each with the figures.")
+
+
+class MeasuredVerdict(Out):
+    """The measured (Type 1) saving of the judged schedule over the whole cycle, for one start condition."""
+
+    start: str = Field(description="'hot' or 'cold'.")
+    n_baseline: int = Field(description="Tests of the baseline.")
+    n_schedule: int = Field(description="Tests of the judged schedule.")
+    saving_pct: float = Field(description="Measured fuel saving [%].")
+    saving_ci_pct: list[float] | None = Field(description="Its confidence interval [%] (low, high).")
+    p_value: float | None = Field(description="Two-tailed t-test p-value.")
+    significant: bool | None = Field(description="Significant at the dossier's confidence level.")
+    co2_saving_g_km: float = Field(description="Measured CO2 saving [g/km].")
+    modelled_saving_pct: float | None = Field(description="The model's saving for the same schedule and cycle [%].")
+
+
+class PhaseValidation(Out):
+    phase: str = Field(description="'part1', 'part2' or 'total'.")
+    worst_schedule: str = Field(description="Schedule with the largest error.")
+    max_abs_error_pct: float = Field(description="Largest |simulated − measured| / measured [%].")
+    flagged: bool = Field(description="Above the dossier's limit (validity.validation_error_limit_pct).")
+
+
+class ModelValidationVerdict(Out):
+    """How well the model reproduced the measured tests, per phase, against the dossier's limit."""
+
+    start: str = Field(description="Start condition compared (the model is warm: hot).")
+    limit_pct: float = Field(description="Largest acceptable error per phase [%].")
+    phases: list[PhaseValidation]
+    flagged: bool = Field(description="Any phase above the limit.")
+
+
+class Verdict(Out):
+    """What the assessment concludes, with every caveat that limits it (the report's verdict page)."""
+
+    schedule: str | None = Field(description="The schedule judged: the gear shift indicator's advice.")
+    rule: str = Field(description="How it was chosen.")
+    statement: str = Field(description="The verdict in a few sentences, figures and caveats included.")
+    cycles: dict[str, CycleVerdict] = Field(description="The verdict on every cycle assessed.")
+    measured: list[MeasuredVerdict] = Field(default_factory=list, description="Measured savings of the judged "
+                                                                              "schedule, per start condition.")
+    model_validation: ModelValidationVerdict | None = Field(None, description="The model against the measured "
+                                                                              "tests, per phase.")
+    outside_domain_limit_pct: float = Field(description="The dossier's limit on fuel outside the validity domain "
+                                                        "[%].")
+    warnings: list[str] = Field(default_factory=list, description="Codes of the warnings (results.json warnings).")
+    caveats: list[str] = Field(default_factory=list, description="Every caveat, one sentence each: baselines "
+                                                                 "that fail their limits, the judged schedule's, "
+                                                                 "the model's validation and validity domain.")
+    summary: list[str] = Field(default_factory=list, description="The same caveats in brief, with their figures "
+                                                                 "(the report's cover).")
+
+
 class AssessmentResult(Out):
     format: str = Field(FORMAT_NAME, description="Always 'gsi-assess-results'.")
     format_version: int = Field(FORMAT_VERSION, description="Results format version.")
@@ -231,3 +344,4 @@ class AssessmentResult(Out):
     warnings: list[ResultWarning] = Field(default_factory=list, description="Caveats found by the checks, in the "
                                                                             "order found; also on the report's "
                                                                             "cover.")
+    verdict: Verdict | None = Field(None, description="The verdict and its caveats (the report's verdict page).")

@@ -163,6 +163,40 @@ def to_m_s(values_kmh) -> np.ndarray:
     return kmh_to_m_s(np.asarray(values_kmh, dtype=float))
 
 
+R83_SPEEDS_HYSTERESIS_KMH = 0.5
+"""Downshift this far below each upshift speed in the speeds reading of R83 [km/h] (the study's, section 2.2)."""
+
+
+def r83_gear_change_speeds_kmh(prescribing: DriveCycle) -> list[float]:
+    """Road speed [km/h] at which R83 engages each of gears 2…G on the cycle that prescribes its gears.
+
+    Read from the prescription itself: the trace's speed at the first upshift into each gear (on the
+    manual NEDC: 15, 35, 50 and 70 km/h, the speeds of R83 Annex 4a's gear-change operations).
+    """
+    sequence = resolve_prescription(prescribing.gear[:-1], prescribing.clutch[:-1])
+    speed = prescribing.interval_mean_speed_m_s()
+    events = upshift_speeds_kmh(sequence.gear, speed, speed <= STANDSTILL_M_S)
+    top = int(sequence.gear.max())
+    missing = [g for g in range(2, top + 1) if g not in events]
+    if missing:
+        raise ValueError(f"{prescribing.name} never shifts up into gear(s) {missing}")
+    return [round(events[g][0], 6) for g in range(2, top + 1)]
+
+
+def speeds_reading_sequence(cycle: DriveCycle, reference: DriveCycle | None, speed_m_s: np.ndarray) -> tuple[
+        GearSequence, list[float]]:
+    """R83 read as gear-change *speeds* on ``cycle``: an upshift into each gear at the speed R83 engages it,
+    a downshift 0.5 km/h lower, the de-clutch points of the R83 times (the study's Table 3 reading of STD).
+
+    :returns: the gear sequence and the upshift speeds [km/h] used.
+    """
+    prescribing = cycle if cycle.gear is not None else reference
+    times = standard_sequence(cycle, reference)
+    speeds = r83_gear_change_speeds_kmh(prescribing.resample(cycle.hz))
+    gear = threshold_gears(speed_m_s, to_m_s(speeds), kmh_to_m_s(R83_SPEEDS_HYSTERESIS_KMH), times.declutched)[0]
+    return GearSequence(gear=gear, declutched=times.declutched), speeds
+
+
 def standard_sequence(cycle: DriveCycle, reference: DriveCycle | None) -> GearSequence:
     """The R83 schedule on ``cycle``: its own prescription, or ``reference``'s shift times."""
     source = cycle if cycle.gear is not None else reference

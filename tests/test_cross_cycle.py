@@ -153,3 +153,20 @@ def test_cross_cycle_example_runs_and_reports_every_cycle(tmp_path, registry):
         assert {"OPT", "GSI", "GSI-OPT"} <= set(c["schedules"]) and c["dp_bound_g"] is not None
     html = (out / "report.html").read_text()
     assert "Cross-cycle assessment" in html and "The NEDC-optimised schedule OPT, applied unchanged" in html
+    # The verdict covers every cycle; each baseline that fails its own limits is named with its figures.
+    import html as markup
+
+    verdict = r["verdict"]
+    assert list(verdict["cycles"]) == list(r["cycles"])
+    for key, cv in verdict["cycles"].items():
+        base = r["cycles"][key]["schedules"][cv["baseline"]["name"]]
+        assert cv["baseline"]["meets_constraints"] == base["meets_constraints"]
+        if not base["meets_constraints"]:
+            caveat = next(c for c in cv["caveats"] if "fails its own limits" in c)
+            assert f"the baseline {cv['baseline']['name']} " in caveat and key in caveat
+            if base["infeasible_samples"]["total"]:
+                assert f"{base['infeasible_samples']['total']} samples" in caveat
+            assert caveat in verdict["caveats"] and caveat in markup.unescape(html)
+    # The typical driver (below 1100 rpm on every cycle) and the WLTP baseline on WLTC 3b (428 infeasible samples).
+    assert not any(cv["baseline"]["meets_constraints"] for cv in verdict["cycles"].values())
+    assert verdict["cycles"]["wltc_class3b"]["baseline"]["infeasible_samples"] == 428

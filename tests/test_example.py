@@ -91,6 +91,26 @@ def test_report_has_cycle_and_gear_figures_for_every_schedule(example_run):
     assert "SYNTHETIC" in html
 
 
+def test_verdict_page_and_cover_state_the_std_caveat_with_both_readings(example_run):
+    import html as markup
+    import json
+
+    _, out, _ = example_run
+    html = markup.unescape((out / "report.html").read_text())
+    verdict = json.loads((out / "results.json").read_text())["verdict"]
+    cv = verdict["cycles"]["nedc_automatic"]
+    legal, comparison = cv["references"]
+    summary = html[html.index("<h2>Summary</h2>"):html.index("<h2>1. Vehicle")]
+    for caveat in verdict["caveats"]:
+        assert caveat in summary
+    assert f"saves {comparison['saving_pct']['total']:.1f} %" in summary
+    assert f"against {legal['saving_pct']['total']:.1f} %" in summary
+    assert "STD (R83 speeds) (comparison)" in summary and "STD (legal baseline)" in summary
+    cover = html[html.index('<section class="cover">'):html.index("</section>")]
+    assert "0.0 % of every schedule's fuel computed outside it" in cover
+    assert verdict["summary"][0] in cover and "baseline STD fails its limits" in verdict["summary"][0]
+
+
 def test_same_dossier_twice_gives_byte_identical_results(example_copy):
     # The PDF is left out here: its signature carries the signing time, so only results and HTML are compared.
     text = example_copy.read_text().replace("writers: [json, html, pdf]", "writers: [json, html]")

@@ -133,13 +133,15 @@ def test_fuel_falling_with_torque_is_warned_naming_the_line(warned):
     assert w.file == "map.csv" and w.line == lines[1] and "from 95 to 100 N·m at 2500 rpm" in w.message
 
 
-def test_every_warning_is_on_the_report_cover(warned):
+def test_every_warning_is_on_the_report_cover_with_its_figure_and_in_full_on_the_verdict_page(warned):
     outcome, _, html = warned
     cover = html[html.index('<section class="cover">'):html.index("</section>")]
+    verdict_page = html[html.index("<h2>Summary</h2>"):html.index("<h2>1. Vehicle")]
     assert "Caveats of this assessment" in cover
     assert len(outcome.result.warnings) >= 4
-    for w in outcome.result.warnings[:6]:
-        assert str(escape(w.message)) in cover, w.code
+    for w in outcome.result.warnings:
+        assert f"{w.code} {w.value:.3g}" in cover, w.code
+        assert str(escape(w.message)) in verdict_page, w.code
 
 
 def test_validate_prints_the_input_warnings(registry, truth, tmp_path, capsys):

@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from gsi_assess import hookimpl
 from gsi_assess.shifting import (
+    R83_SPEEDS_HYSTERESIS_KMH,
     GearSequence,
     NotApplicable,
     check_thresholds,
     default_declutch,
+    speeds_reading_sequence,
     standard_sequence,
     threshold_gears,
     to_m_s,
@@ -22,11 +24,17 @@ from gsi_assess.units import kmh_to_m_s
 
 
 class R83Params(BaseModel):
-    """The gear-change times UN/ECE R83 prescribes for the manual NEDC, applied to the cycle driven."""
+    """The gear changes UN/ECE R83 prescribes for the manual NEDC, applied to the cycle driven."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     name: str
     strategy: Literal["r83"] = "r83"
+    reading: Literal["times", "speeds"] = Field(
+        "times", description="How R83's manual prescription is carried onto the trace driven: 'times' shifts "
+                             "at R83's gear-change times (the study's STD), 'speeds' upshifts at the road speeds "
+                             "at which R83 changes gear (15, 35, 50, 70 km/h), downshifts 0.5 km/h lower, with the "
+                             "same de-clutch points (the study's Table 3 reading). The verdict shows the other "
+                             "reading for comparison.")
 
 
 class ThresholdParams(BaseModel):
@@ -45,9 +53,26 @@ class ThresholdParams(BaseModel):
                                 "speed at which 1st gear would idle.")
 
 
+R83_READINGS = {
+    "times": "UN/ECE R83 Annex 4a gear-change times; each 2-s gear change is an instantaneous shift at its middle",
+    "speeds": "UN/ECE R83 Annex 4a gear-change speeds: each gear engaged at the road speed at which R83 engages it, "
+              f"downshift {R83_SPEEDS_HYSTERESIS_KMH} km/h lower, de-clutch points those of the R83 times",
+}
+"""Definition of each reading of the standard schedule (results.json ``parameters.rule``)."""
+
+R83_READING_LABELS = {
+    "times": "R83's gear-change times applied to the trace driven",
+    "speeds": "R83's gear-change speeds as upshift thresholds",
+}
+"""Each reading in a phrase, for sentences."""
+
+
 @dataclass(frozen=True)
 class R83Schedule:
     name: str
+    reading: str = "times"
+    _speeds_kmh: list = field(default_factory=list, compare=False, repr=False)
+    """Speeds reading: the upshift speeds [km/h] read from R83's prescription (filled by ``gears``)."""
 
     def gears(self, cycle, context) -> GearSequence:
         reference = None
@@ -55,11 +80,20 @@ class R83Schedule:
             if cycle.shift_reference is None:
                 raise NotApplicable(f"cycle {cycle.name} prescribes no gear-change times")
             reference = context.load_cycle(cycle.shift_reference)
+        if self.reading == "speeds":
+            sequence, speeds = speeds_reading_sequence(cycle, reference, context.fields.speed_m_s)
+            self._speeds_kmh[:] = speeds
+            return sequence
         return standard_sequence(cycle, reference)
 
     def describe(self) -> dict:
-        return {"strategy": "r83", "rule": "UN/ECE R83 Annex 4a gear-change times; each 2-s gear change is an "
-                                           "instantaneous shift at its middle"}
+        out = {"strategy": "r83", "rule": R83_READINGS[self.reading]}
+        if self.reading != "times":
+            out["reading"] = self.reading
+            if self._speeds_kmh:
+                out["upshift_kmh"] = list(self._speeds_kmh)
+                out["hysteresis_kmh"] = R83_SPEEDS_HYSTERESIS_KMH
+        return out
 
 
 @dataclass(frozen=True)
@@ -88,7 +122,7 @@ class ThresholdSchedule:
 
 
 def build_r83(params: R83Params, context) -> R83Schedule:
-    return R83Schedule(params.name)
+    return R83Schedule(params.name, params.reading)
 
 
 def build_thresholds(params: ThresholdParams, context) -> ThresholdSchedule:

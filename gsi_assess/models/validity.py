@@ -44,8 +44,9 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
+from ..params import ParamsModel
 from ..units import KMH_PER_M_S
 
 RELATIVE_TOLERANCE = 1e-9
@@ -197,10 +198,9 @@ def _r(x, digits: int = 6) -> float:
 
 
 # ------------------------------------------------------------------ the file / dossier form
-class LeverageSection(BaseModel):
+class LeverageSection(ParamsModel):
     """The fit data of one surface as the leverage criterion needs it (written by ``gsi-assess calibrate``)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
     center: list[float] = Field(min_length=2, max_length=2, description="Centre of the fit points: road speed "
                                                                         "[km/h], tractive force [N].")
     scale: list[float] = Field(min_length=2, max_length=2, description="Scale (standard deviation) of the fit "
@@ -225,10 +225,9 @@ class LeverageSection(BaseModel):
         return value
 
 
-class GearValiditySection(BaseModel):
+class GearValiditySection(ParamsModel):
     """Validity range of one gear's surface."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
     gear: int = Field(ge=1, description="Gear (1 = first).")
     speed_kmh: list[float] = Field(min_length=2, max_length=2, description="Road-speed range [km/h] (low, high).")
     force_N: list[float] = Field(min_length=2, max_length=2, description="Tractive-force range [N] (low, high).")
@@ -242,10 +241,9 @@ class GearValiditySection(BaseModel):
         return self
 
 
-class ValiditySection(BaseModel):
+class ValiditySection(ParamsModel):
     """Where quadratic surfaces hold: per gear, the range their coefficients were fitted to."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
     source: str = Field("", description="Where the ranges come from, e.g. 'ramp recordings (gsi-assess calibrate)'.")
     gears: list[GearValiditySection] = Field(min_length=1, description="One entry per gear; a gear left out has an "
                                                                        "unknown domain.")
