@@ -85,10 +85,8 @@ def test_the_speeds_reading_can_be_the_legal_baseline(example_outcome, example_c
     assert cv.baseline.feasible
 
 
-def test_a_feasible_baseline_has_no_baseline_caveat(registry, tmp_path):
-    from conftest import EXAMPLE
-
-    d = yaml.safe_load(EXAMPLE.read_text())
+def test_a_feasible_baseline_has_no_baseline_caveat(registry, example_copy):
+    d = yaml.safe_load(example_copy.read_text())
     d["schedules"] = [{"name": "A", "strategy": "speed_thresholds", "upshift_kmh": [21.5, 32.0, 46.9, 65.3]},
                       {"name": "C", "strategy": "speed_thresholds", "upshift_kmh": [19.3, 30.0, 36.9, 50.0]},
                       {"name": "STD", "strategy": "r83"}]
@@ -96,10 +94,8 @@ def test_a_feasible_baseline_has_no_baseline_caveat(registry, tmp_path):
     for key in ("search", "measurements", "statistics"):
         d.pop(key, None)
     d["outputs"] = {"writers": ["json"]}
-    (tmp_path / "dyno").symlink_to(EXAMPLE.parent / "dyno")
-    path = tmp_path / "d.yaml"
-    path.write_text(yaml.safe_dump(d, sort_keys=False))
-    v = run_assessment(path, registry=registry, write=False).result.verdict
+    example_copy.write_text(yaml.safe_dump(d, sort_keys=False))
+    v = run_assessment(example_copy, registry=registry, write=False).result.verdict
     cv = v.cycles["nedc_automatic"]
     assert cv.baseline.meets_constraints and cv.references == []
     assert not any("fails its own limits" in s for s in cv.caveats)
