@@ -438,19 +438,26 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
     return cycle_result, artefacts
 
 
+def limit_misses(constraints, post_upshift_rpm: float | None, reserve_min_nm: float | None) -> list[tuple]:
+    """The dossier's drivability limits a schedule misses: (``"post_upshift"`` [rpm] or ``"torque_reserve"``
+    [N·m], the schedule's value, the limit)."""
+    misses = []
+    if constraints.min_post_upshift_rpm is not None and post_upshift_rpm is not None \
+            and post_upshift_rpm < constraints.min_post_upshift_rpm - 1e-6:
+        misses.append(("post_upshift", post_upshift_rpm, constraints.min_post_upshift_rpm))
+    if constraints.min_torque_reserve_Nm is not None and reserve_min_nm is not None \
+            and reserve_min_nm < constraints.min_torque_reserve_Nm:
+        misses.append(("torque_reserve", reserve_min_nm, constraints.min_torque_reserve_Nm))
+    return misses
+
+
 def constraint_violations(constraints, infeasible: int, post_upshift_rpm: float | None,
                           reserve_min_nm: float | None) -> list[str]:
     """Why a schedule misses the dossier's drivability limits (empty when it meets them)."""
-    violations = []
-    if infeasible:
-        violations.append(f"{infeasible} infeasible samples")
-    if constraints.min_post_upshift_rpm is not None and post_upshift_rpm is not None \
-            and post_upshift_rpm < constraints.min_post_upshift_rpm - 1e-6:
-        violations.append(f"post-upshift engine speed {post_upshift_rpm:.0f} rpm < "
-                          f"{constraints.min_post_upshift_rpm:g} rpm")
-    if constraints.min_torque_reserve_Nm is not None and reserve_min_nm is not None \
-            and reserve_min_nm < constraints.min_torque_reserve_Nm:
-        violations.append(f"torque reserve {reserve_min_nm:.1f} N·m < {constraints.min_torque_reserve_Nm:g} N·m")
+    violations = [f"{infeasible} infeasible samples"] if infeasible else []
+    for kind, value, limit in limit_misses(constraints, post_upshift_rpm, reserve_min_nm):
+        violations.append(f"post-upshift engine speed {value:.0f} rpm < {limit:g} rpm" if kind == "post_upshift"
+                          else f"torque reserve {value:.1f} N·m < {limit:g} N·m")
     return violations
 
 

@@ -66,16 +66,11 @@ def _infeasible_phrase(infeasible) -> str:
 
 
 def _limit_phrases(constraints, post_rpm, reserve_min_nm) -> list[str]:
-    out = []
-    if constraints.min_post_upshift_rpm is not None and post_rpm is not None \
-            and post_rpm < constraints.min_post_upshift_rpm - 1e-6:
-        out.append(f"its lowest post-upshift engine speed is {post_rpm:.0f} rpm, below the "
-                   f"{constraints.min_post_upshift_rpm:g} rpm limit")
-    if constraints.min_torque_reserve_Nm is not None and reserve_min_nm is not None \
-            and reserve_min_nm < constraints.min_torque_reserve_Nm:
-        out.append(f"its lowest torque reserve is {reserve_min_nm:.1f} N·m, below the "
-                   f"{constraints.min_torque_reserve_Nm:g} N·m limit")
-    return out
+    from .pipeline import limit_misses
+
+    return [f"its lowest post-upshift engine speed is {value:.0f} rpm, below the {limit:g} rpm limit"
+            if kind == "post_upshift" else f"its lowest torque reserve is {value:.1f} N·m, below the {limit:g} N·m limit"
+            for kind, value, limit in limit_misses(constraints, post_rpm, reserve_min_nm)]
 
 
 def _failure_phrase(s, constraints) -> str:
@@ -335,15 +330,7 @@ def build_verdict(plan, result, prepared) -> Verdict:
 
 
 def _brief_failure(status_or_ref, constraints) -> str:
-    parts = []
-    if status_or_ref.infeasible_samples:
-        parts.append(f"{status_or_ref.infeasible_samples} infeasible samples")
-    post = status_or_ref.min_post_upshift_rpm
-    if constraints.min_post_upshift_rpm is not None and post is not None and post < constraints.min_post_upshift_rpm - 1e-6:
-        parts.append(f"{post:.0f} rpm after an upshift < {constraints.min_post_upshift_rpm:g} rpm")
-    if not parts:
-        parts = list(status_or_ref.constraint_violations)
-    return "; ".join(parts)
+    return "; ".join(status_or_ref.constraint_violations)
 
 
 def _summary(cycles, judged, mv, constraints) -> list[str]:
