@@ -129,7 +129,7 @@ class LeverageRegion:
     def leverage(self, speed_m_s, force_n) -> np.ndarray:
         phi = quadratic_features((np.asarray(speed_m_s) - self.center[0]) / self.scale[0],
                                  (np.asarray(force_n) - self.center[1]) / self.scale[1])
-        return np.einsum("...i,ij,...j->...", phi, self.inverse_moment, phi)
+        return ((phi @ self.inverse_moment) * phi).sum(axis=-1)
 
     def outside(self, speed_m_s, force_n) -> np.ndarray:
         return _above(self.leverage(speed_m_s, force_n), self.max_leverage)
@@ -146,7 +146,7 @@ class LeverageRegion:
         scale = (r(v.std() or 1.0), r(f.std() or 1.0))
         phi = quadratic_features((v - center[0]) / scale[0], (f - center[1]) / scale[1])
         inverse = np.vectorize(r)(np.linalg.pinv(phi.T @ phi))
-        h = np.einsum("...i,ij,...j->...", phi, inverse, phi)
+        h = ((phi @ inverse) * phi).sum(axis=-1)
         return cls(center=center, scale=scale, inverse_moment=inverse, max_leverage=r(h.max()),
                    speed_range_m_s=(float(v.min()), float(v.max())), force_range_n=(float(f.min()), float(f.max())),
                    points=int(len(v)))
