@@ -294,6 +294,13 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    from .publish import terminate_like_interrupt
+
+    with terminate_like_interrupt():  # a terminated run cleans up like an interrupted one
+        return _main(argv)
+
+
+def _main(argv: list[str]) -> int:
     warnings.showwarning = _show_warning
     try:
         parser = build_parser()

@@ -10,11 +10,8 @@ from __future__ import annotations
 import copy
 import dataclasses
 import hashlib
-import os
 import platform
-import shutil
 import sys
-import tempfile
 from dataclasses import dataclass, field
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -679,36 +676,32 @@ def default_outdir(dossier_path: Path) -> Path:
 
 def write_outputs(plan: Plan, result: AssessmentResult, artefacts: dict, outdir: Path, *, signer=None,
                   signing=None) -> list[Path]:
-    """Run every writer into a staging directory, then move the files into ``outdir``.
+    """Run every writer into a staging folder, then publish the files into ``outdir`` atomically.
 
-    Nothing appears in ``outdir`` unless every writer succeeded; a directory we
-    had to create is removed again on failure.
+    Nothing appears in ``outdir`` unless every writer succeeded (:func:`gsi_assess.publish.publishing`).
     """
-    created = not outdir.exists()
-    outdir.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=".gsi-staging-", dir=outdir))
-    try:
-        names: list[str] = []
-        # Writers may cache work here (e.g. figures) and report through "progress". "signer"/"signing": the
-        # authority's loaded key and its signature settings, for writers that sign.
-        shared = {"plan": plan, "artefacts": artefacts, "signer": signer, "signing": signing,
-                  "progress": plan.context.progress}
+    from .publish import publishing
+
+    with publishing(outdir, what="assessment outputs") as stage:
+        stage.order = write_into(stage.path, plan, result, artefacts, signer=signer, signing=signing)
+    return stage.published
+
+
+def write_into(staging: Path, plan: Plan, result: AssessmentResult, artefacts: dict, *, signer=None,
+               signing=None) -> list[str]:
+    """Run every report writer into ``staging``; return the names they wrote."""
+    from .publish import io_errors_as_user_errors
+
+    names: list[str] = []
+    # Writers may cache work here (e.g. figures) and report through "progress". "signer"/"signing": the
+    # authority's loaded key and its signature settings, for writers that sign.
+    shared = {"plan": plan, "artefacts": artefacts, "signer": signer, "signing": signing,
+              "progress": plan.context.progress}
+    with io_errors_as_user_errors("assessment outputs", staging.parent):
         for name, writer in plan.writers:
             with plan.context.progress.step(f"write {name}"):
                 names.extend(writer.spec.write(result, staging, shared))
-        final = []
-        for name in names:
-            target = outdir / name
-            target.parent.mkdir(parents=True, exist_ok=True)
-            os.replace(staging / name, target)
-            final.append(target)
-        return final
-    except BaseException:
-        if created:
-            shutil.rmtree(outdir, ignore_errors=True)
-        raise
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+    return names
 
 
 SIGNING_WRITERS = ("pdf",)
@@ -752,11 +745,15 @@ def run_assessment(dossier: str | Path, *, outdir: str | Path | None = None, reg
         loaded = load_dossier(dossier)
         plan = resolve(loaded, registry, progress=progress)
         signer = load_signer_for(plan, settings) if write else None
-    result, artefacts = compute(plan)
-    files: list[Path] = []
-    target = None
-    if write:
-        target = Path(outdir) if outdir is not None else default_outdir(loaded.path)
-        signing = settings.signing if settings is not None else None
-        files = write_outputs(plan, result, artefacts, target, signer=signer, signing=signing)
-    return Outcome(result=result, outdir=target, files=files, artefacts=artefacts)
+    if not write:
+        result, artefacts = compute(plan)
+        return Outcome(result=result, outdir=None, files=[], artefacts=artefacts)
+    target = Path(outdir) if outdir is not None else default_outdir(loaded.path)
+    signing = settings.signing if settings is not None else None
+    from .publish import publishing
+
+    # The output folder is opened (checked, locked) before the computation and held until published.
+    with publishing(target, what="assessment outputs") as stage:
+        result, artefacts = compute(plan)
+        stage.order = write_into(stage.path, plan, result, artefacts, signer=signer, signing=signing)
+    return Outcome(result=result, outdir=target, files=stage.published, artefacts=artefacts)

@@ -48,6 +48,7 @@ def test_simulate_then_calibrate(run, tmp_path):
     # 10 km/h is 419 rpm in 3rd and 298 rpm in 4th: skipped and said so; 3 speeds x 2 gears + idle written.
     assert out.count("skipped") == 2
     assert sorted(p.name for p in dyno_dir.iterdir()) == [
+        ".gsi-assess-outputs.json",  # the folder's output manifest: this set of recordings
         "gear3_040kmh.csv", "gear3_060kmh.csv", "gear3_080kmh.csv",
         "gear4_040kmh.csv", "gear4_060kmh.csv", "gear4_080kmh.csv", "idle.csv"]
     code, out, err = run("calibrate", dyno_dir, "--vehicle", "berlingo", "-o", model)

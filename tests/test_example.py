@@ -78,7 +78,9 @@ def test_run_writes_results_and_reports_and_says_where(example_run):
     code, out, printed = example_run
     assert code == 0
     assert str(out / "results.json") in printed
-    assert sorted(p.name for p in out.iterdir()) == ["report.html", "report.pdf", "results.json"]
+    # The reports and the folder's output manifest (what the last publication wrote, with SHA-256).
+    assert sorted(p.name for p in out.iterdir()) == [".gsi-assess-outputs.json", "report.html", "report.pdf",
+                                                      "results.json"]
 
 
 def test_report_has_cycle_and_gear_figures_for_every_schedule(example_run):

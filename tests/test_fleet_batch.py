@@ -129,8 +129,8 @@ def test_fleet_outputs_csv_parquet_html_and_no_staging_left(fleet_run):
     _, outcome = fleet_run
     out = outcome.outdir
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["dossiers", "fleet-batch.json", "fleet-report.html", "fleet-summary.csv",
-                     "fleet-summary.parquet"]
+    assert names == [".gsi-assess-outputs.json", "dossiers", "fleet-batch.json", "fleet-report.html",
+                     "fleet-summary.csv", "fleet-summary.parquet"]
     csv = pd.read_csv(out / "fleet-summary.csv")
     parquet = pd.read_parquet(out / "fleet-summary.parquet")
     assert list(csv["dossier"]) == ["v001", "broken", "v002", "v003"]
@@ -151,7 +151,8 @@ def test_fleet_outputs_csv_parquet_html_and_no_staging_left(fleet_run):
     assert record["counts"] == {"ran": 3, "skipped": 0, "failed": 1}
     for key in ("v001", "v002", "v003"):
         folder = out / "dossiers" / key
-        assert sorted(p.name for p in folder.iterdir()) == ["fleet-manifest.json", "results.json"]
+        assert sorted(p.name for p in folder.iterdir()) == [".gsi-assess-outputs.json", "fleet-manifest.json",
+                                                            "results.json"]
 
 
 def test_fleet_html_is_deterministic_and_has_a_pdf_mode(fleet_run):

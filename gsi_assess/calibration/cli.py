@@ -134,7 +134,7 @@ def load_vehicle(registry, name: str):
 
 # ------------------------------------------------------------------ dyno
 def cmd_dyno_simulate(args) -> int:
-    from .dyno import DynoSettings, default_setpoints_kmh, provenance_lines, simulate_idle, simulate_test
+    from .dyno import DynoSettings, provenance_lines
     from .truth import truth_engine_of
 
     registry = _registry()
@@ -148,7 +148,22 @@ def cmd_dyno_simulate(args) -> int:
         raise UserError(f"gear {bad[0]} does not exist: the vehicle has gears 1–{vehicle.gear_count}", field="--gears")
     settings = DynoSettings(hz=args.hz, fuel_signal=args.fuel_signal)
     header = provenance_lines(vehicle.name, getattr(engine, "__name__", type(engine).__name__), settings, args.seed)
-    args.output.mkdir(parents=True, exist_ok=True)
+    from ..publish import publishing
+
+    with publishing(args.output, what="recordings") as stage:
+        stage.order = _simulate_recordings(args, vehicle, engine, gears, settings, header, stage.path)
+    written = stage.published
+    size = sum(p.stat().st_size for p in written)
+    print(f"wrote {len(written)} recording(s), {size / 1e6:.2f} MB, to {args.output}:")
+    for p in written:
+        print(f"  {p.name}")
+    return 0
+
+
+def _simulate_recordings(args, vehicle, engine, gears, settings, header, folder) -> list[str]:
+    """Write the recordings ``dyno simulate`` asks for into ``folder``; return their file names."""
+    from .dyno import default_setpoints_kmh, simulate_idle, simulate_test
+
     written = []
     plan = []
     for gear in gears:
@@ -171,16 +186,12 @@ def cmd_dyno_simulate(args) -> int:
     with _progress(args).step("simulate ramp tests", total=len(plan), unit="tests") as task:
         for gear, v in plan:
             test = simulate_test(engine, vehicle, gear, v, settings, args.seed)
-            written.append(test.write_csv(args.output / test.file_name, header))
+            written.append(test.write_csv(folder / test.file_name, header).name)
             task.advance()
     if not args.no_idle:
         test = simulate_idle(engine, vehicle, settings, args.seed)
-        written.append(test.write_csv(args.output / test.file_name, header))
-    size = sum(p.stat().st_size for p in written)
-    print(f"wrote {len(written)} recording(s), {size / 1e6:.2f} MB, to {args.output}:")
-    for p in written:
-        print(f"  {p.name}")
-    return 0
+        written.append(test.write_csv(folder / test.file_name, header).name)
+    return written
 
 
 def cmd_dyno_map(args) -> int:
@@ -206,11 +217,15 @@ def cmd_dyno_map(args) -> int:
                   f"grid {rpm[0]:g}-{rpm[-1]:g} rpm step {args.rpm_step:g}, 0-{torque[-1]:g} N.m step "
                   f"{args.torque_step:g}; net engine torque; values above full load from the same engine formula"]
     fuel_map = fuel_map_from_function(engine.fuel_rate_kg_s, rpm, torque, provenance)
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    write_fuel_map(args.output, fuel_map)
+    from ..publish import publishing
+
     curve = FullLoadCurve(rpm / RPM_PER_RAD_S, np.asarray(engine.full_load_net_torque_nm(rpm / RPM_PER_RAD_S)))
     fl_path = args.output.with_name(args.output.stem + "-full-load.csv")
-    write_full_load(fl_path, curve, [f"Full-load net engine torque of truth engine {name} of vehicle {vehicle.name}"])
+    # The two files land together in a folder that holds other files too: no folder manifest.
+    with publishing(args.output.parent, what="fuel map", manifest=False) as stage:
+        write_fuel_map(stage.path / args.output.name, fuel_map)
+        write_full_load(stage.path / fl_path.name, curve,
+                        [f"Full-load net engine torque of truth engine {name} of vehicle {vehicle.name}"])
     print(f"wrote {args.output} ({len(rpm)} × {len(torque)} grid) and {fl_path}")
     return 0
 
@@ -279,13 +294,23 @@ def cmd_calibrate(args) -> int:
     print(f"  idle fuelling {d['idle']['fuel_g_s']:.4f} g/s ({d['idle']['source']})")
     if extrapolate and args.extrapolate is None:
         print(f"  gears {', '.join(map(str, extrapolate))} had no recordings and were extrapolated")
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    save_model(args.output, cal)
+    from ..publish import publishing
+
+    table_path = None if args.no_table else (args.table or args.output.with_name(args.output.stem
+                                                                                  + "-constant-speed.csv"))
+    provenance = [f"{vehicle.name}: {cal.describe_source()}", "written by gsi-assess calibrate"]
+    # Model and table land together where they share a folder (which may hold other files: no folder manifest).
+    together = table_path is not None and table_path.parent.resolve() == args.output.parent.resolve()
+    with publishing(args.output.parent, what="calibrated model", manifest=False) as stage:
+        save_model(stage.path / args.output.name, cal)
+        if together:
+            write_constant_speed_csv(stage.path / table_path.name, constant_speed_table(cal.model(), vehicle),
+                                     provenance)
     print(f"wrote {args.output}  (use it with  model: {{backend: quadratic, file: {args.output.name}}})")
-    if not args.no_table:
-        table_path = args.table or args.output.with_name(args.output.stem + "-constant-speed.csv")
-        table = constant_speed_table(cal.model(), vehicle)
-        write_constant_speed_csv(table_path, table, [f"{vehicle.name}: {cal.describe_source()}",
-                                                     "written by gsi-assess calibrate"])
+    if table_path is not None:
+        if not together:
+            with publishing(table_path.parent, what="constant-speed table", manifest=False) as stage:
+                write_constant_speed_csv(stage.path / table_path.name, constant_speed_table(cal.model(), vehicle),
+                                         provenance)
         print(f"wrote {table_path}")
     return 0

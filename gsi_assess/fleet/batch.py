@@ -18,9 +18,7 @@ from __future__ import annotations
 import datetime as dt
 import json
 import os
-import shutil
 import sys
-import tempfile
 import time
 import uuid
 from dataclasses import dataclass, field
@@ -212,13 +210,24 @@ def write_fleet_outputs(summary: FleetSummary, outdir: Path, record: dict | None
                         batch: BatchInput | None = None, signer=None, signing=None) -> list[Path]:
     """Write the fleet summary (CSV, Parquet), the fleet report and the batch record atomically.
 
-    Everything is written into a staging folder in ``outdir`` first and moved into place only
-    when all files are complete; on failure nothing is replaced. ``signer`` and ``signing`` (the
-    authority's loaded key and its settings) sign a fleet-report.pdf when the fleet file asks for one.
+    Everything is written into a staging folder and published only when all files are complete
+    (:func:`gsi_assess.publish.publishing`); on failure nothing is replaced. ``signer`` and
+    ``signing`` (the authority's loaded key and its settings) sign a fleet-report.pdf when the fleet
+    file asks for one.
     """
-    outdir.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=".fleet-staging-", dir=outdir))
-    try:
+    from ..publish import publishing
+
+    with publishing(outdir, what="fleet outputs") as stage:
+        stage.order = write_fleet_files(summary, stage.path, record, batch, signer, signing)
+    return stage.published
+
+
+def write_fleet_files(summary: FleetSummary, staging: Path, record: dict | None, batch: BatchInput | None,
+                      signer, signing) -> list[str]:
+    """Write the fleet files into ``staging``; return their names."""
+    from ..publish import io_errors_as_user_errors
+
+    with io_errors_as_user_errors("fleet outputs", staging.parent):
         names = write_tables(summary, staging)
         names += write_fleet_html(summary, staging)
         if batch is not None and batch.fleet is not None and batch.fleet.signed_pdf:
@@ -227,13 +236,7 @@ def write_fleet_outputs(summary: FleetSummary, outdir: Path, record: dict | None
             (staging / BATCH_FILE).write_text(json.dumps(record, indent=2, ensure_ascii=False) + "\n",
                                               encoding="utf-8")
             names.append(BATCH_FILE)
-        final = []
-        for name in names:
-            os.replace(staging / name, outdir / name)
-            final.append(outdir / name)
-        return final
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+    return names
 
 
 def write_fleet_pdf(summary: FleetSummary, staging: Path, batch: BatchInput, written: list[str], signer,
@@ -314,21 +317,25 @@ def run_batch(inputs: list[str | Path] | BatchInput, *, outdir: str | Path | Non
     signer = authority_signer(batch, settings)
     settings_data = None if settings is None else settings.model_dump(mode="json")
     out = Path(outdir).resolve() if outdir is not None else default_outdir(batch).resolve()
-    reporter = _reporter(progress)
-    meter = Progress(reporter, len(batch.items))
-    for path in batch.ignored:
-        meter.say(f"ignored {path} (not a dossier)")
-    with reporter.step("assess dossiers", total=len(batch.items), unit="dossiers") as task:
-        meter.task = task
-        outcomes, cluster = _assess_all(batch, out, force, client, scheduler, workers, meter, settings_data)
+    from ..publish import publishing
 
-    ordered = [outcomes[item.key] for item in batch.items]
-    summary = build_summary(batch, ordered)
-    seconds = time.perf_counter() - started
-    with reporter.step("fleet summary and report"):
-        files = write_fleet_outputs(summary, out, _batch_record(ordered, summary, cluster, seconds), batch,
-                                    signer=signer, signing=None if settings is None else settings.signing)
-    outcome = BatchOutcome(outdir=out, dossiers=ordered, summary=summary, files=files, cluster=cluster,
+    # The batch holds its output folder for the whole run (each dossier's folder is held by its own run).
+    with publishing(out, what="fleet outputs") as stage:
+        reporter = _reporter(progress)
+        meter = Progress(reporter, len(batch.items))
+        for path in batch.ignored:
+            meter.say(f"ignored {path} (not a dossier)")
+        with reporter.step("assess dossiers", total=len(batch.items), unit="dossiers") as task:
+            meter.task = task
+            outcomes, cluster = _assess_all(batch, out, force, client, scheduler, workers, meter, settings_data)
+
+        ordered = [outcomes[item.key] for item in batch.items]
+        summary = build_summary(batch, ordered)
+        seconds = time.perf_counter() - started
+        with reporter.step("fleet summary and report"):
+            stage.order = write_fleet_files(summary, stage.path, _batch_record(ordered, summary, cluster, seconds),
+                                            batch, signer, None if settings is None else settings.signing)
+    outcome = BatchOutcome(outdir=out, dossiers=ordered, summary=summary, files=stage.published, cluster=cluster,
                            seconds=seconds)
     meter.say(f"{outcome.count(STATUS_RAN)} ran, {outcome.count(STATUS_SKIPPED)} up to date, "
               f"{outcome.count(STATUS_FAILED)} failed in {seconds:.1f} s; fleet outputs in {out}")

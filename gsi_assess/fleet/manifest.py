@@ -9,7 +9,6 @@ dossier. A later batch skips the dossier when all of that still holds (:func:`up
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import tempfile
@@ -17,18 +16,11 @@ from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 from .. import __version__
+from ..publish import sha256_file
 
 MANIFEST_FILE = "fleet-manifest.json"
 MANIFEST_FORMAT = "gsi-assess-fleet-manifest"
 MANIFEST_VERSION = 1
-
-
-def sha256_file(path: Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            digest.update(chunk)
-    return digest.hexdigest()
 
 
 def input_path(dossier: Path, given: str) -> Path:

@@ -161,11 +161,6 @@ def create_test_pki(outdir: Path, *, overwrite: bool = False) -> TestPki:
         raise UserError(
             f"the directory already contains {', '.join(existing)}; refusing to overwrite",
             file=outdir, hint="choose an empty directory, or pass --force")
-    try:
-        pki.outdir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UserError(f"cannot create the directory: {exc.strerror}", file=outdir) from exc
-
     now = dt.datetime.now(dt.timezone.utc).replace(microsecond=0)
     root_key = ec.generate_private_key(ec.SECP384R1())
     signer_key = ec.generate_private_key(ec.SECP256R1())
@@ -234,11 +229,12 @@ def create_test_pki(outdir: Path, *, overwrite: bool = False) -> TestPki:
         (pki.pkcs12, p12),
         (pki.passphrase_file, _PASSPHRASE_FILE_TEXT.format(passphrase=TEST_PASSPHRASE).encode()),
     ]
-    try:
+    from gsi_assess.publish import publishing
+
+    # All six files appear together or not at all; the folder may hold other files (no folder manifest).
+    with publishing(pki.outdir, what="test PKI", manifest=False) as stage:
         for path, data in outputs:
-            _write_atomically(path, data)
-    except OSError as exc:
-        raise UserError(f"cannot write the test PKI: {exc.strerror}", file=exc.filename) from exc
+            (stage.path / path.name).write_bytes(data)
     return pki
 
 
@@ -246,13 +242,6 @@ def _key_usage(**asserted: bool) -> x509.KeyUsage:
     names = ("digital_signature", "content_commitment", "key_encipherment", "data_encipherment",
              "key_agreement", "key_cert_sign", "crl_sign", "encipher_only", "decipher_only")
     return x509.KeyUsage(**{n: asserted.get(n, False) for n in names})
-
-
-def _write_atomically(path: Path, data: bytes) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as f:
-        f.write(data)
-    os.replace(tmp, path)
 
 
 def is_test_certificate(cert: x509.Certificate) -> bool:
