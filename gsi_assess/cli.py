@@ -61,13 +61,18 @@ def _print_warnings(found) -> None:
 def cmd_validate(args) -> int:
     from .dossier import load_dossier
     from .pipeline import resolve
+    from .settings import applied
+    from .settings_cli import from_args
 
-    with args.progress.step("resolve dossier"):
+    with applied(from_args(args)), args.progress.step("resolve dossier"):
         loaded = load_dossier(args.dossier)
         plan = resolve(loaded, _registry(), progress=args.progress)
     files = [p for _, _, p in plan.context.inputs]
     print(clean_text(f"{loaded.path}: valid dossier (format version {loaded.dossier.format_version}); "
           f"{len(plan.schedules)} schedules, {len(plan.cycles)} cycle(s), {len(files)} further input file(s) checked"))
+    print("estimated work (limits of this run):")
+    for line in plan.workload.lines():
+        print(f"  {line}")
     _print_warnings(plan.warnings)
     if "pdf" in loaded.dossier.outputs.writers:
         print("report.pdf will be signed with the key of the authority that runs the assessment "
@@ -169,6 +174,7 @@ def _register_core(sub) -> None:
     val = sub.add_parser("validate", help="check a dossier and every file it names, without running",
                          description="Check a dossier and every file it names, without running.")
     val.add_argument("dossier", type=Path, help="dossier YAML file")
+    add_settings_arguments(val)
     val.set_defaults(handler=cmd_validate)
 
     plg = sub.add_parser("plugins", help="list every discovered plugin contribution",

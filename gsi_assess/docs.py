@@ -108,10 +108,17 @@ def settings_reference() -> str:
     return model_table(AuthoritySettings).rstrip() + "\n"
 
 
+def limits_reference() -> str:
+    from .limits import reference_table
+
+    return reference_table() + "\n"
+
+
 REFERENCES = {
     "DOSSIER REFERENCE": dossier_reference,
     "RESULTS REFERENCE": results_reference,
     "SETTINGS REFERENCE": settings_reference,
+    "LIMITS REFERENCE": limits_reference,
 }
 """The generated sections of README.md, by marker name."""
 

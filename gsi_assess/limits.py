@@ -4,7 +4,9 @@ A dossier is untrusted input: a submitter can ask for a YAML alias bomb, a 50 MB
 file, a grid with a 10⁻⁹ rpm step or 5 000 schedules. Each such request is
 refused *before* the computation, with the field, the estimate and the limit.
 The defaults are generous for real assessments (the example dossiers use well
-under a hundredth of each) and bound a run to a few hundred megabytes.
+under a tenth of each) and keep a run within about 1 GB of memory (measured:
+two 13.8-hour trips at 10 Hz with four schedules, 80 % of ``schedule_samples``,
+peak 0.6 GB with the HTML report).
 
 Only the authority can change a limit: on the command line
 (``gsi-assess --limit NAME=VALUE …``) or in its settings file (``limits:``
@@ -50,15 +52,18 @@ class Limits:
     name_chars: int = _limit(64, "characters", "Length of a name shown in tables and figures: schedule names, "
                              "cycle labels, chosen names of searches.")
     # ------------------------------------------------------------ dossier size
-    schedules: int = _limit(100, "schedules", "Schedules of a dossier, the ones searches add included.")
+    schedules: int = _limit(100, "schedules", "Schedules a dossier lists.")
     cycles: int = _limit(20, "cycles", "Cycles of a dossier.")
-    cycle_samples: int = _limit(500_000, "samples", "Simulated intervals of one cycle (duration × hz; 13.9 h "
+    cycle_samples: int = _limit(500_000, "intervals", "Simulated intervals of one cycle (duration × hz; 13.9 h "
                                 "at 10 Hz).")
-    curve_points: int = _limit(1_000, "points", "Points of a curve given in a dossier (full-load curves) or in "
-                               "a full-load CSV.")
+    total_samples: int = _limit(1_000_000, "intervals", "Simulated intervals of all the cycles of a dossier "
+                                "(their per-gear physics is held at once: about 0.45 kB per interval).")
+    curve_points: int = _limit(1_000, "points", "Points of a curve given in a dossier (full-load curves).")
     # ------------------------------------------------------------ size of work
-    schedule_samples: int = _limit(20_000_000, "schedule × samples", "Schedules simulated × intervals, summed "
-                                   "over the cycles (searches' evaluations counted separately below).")
+    schedule_samples: int = _limit(5_000_000, "schedule × intervals", "Schedules simulated in full × intervals, "
+                                   "summed over the cycles (each keeps a trace of about 80 bytes per interval "
+                                   "for the report), plus what searches hold at once (a genetic population, a "
+                                   "GSI-logic search's combinations).")
     grid_schedules: int = _limit(50_000_000, "schedules", "Schedules a coarse grid search enumerates (the "
                                  "product of the candidates per gear).")
     grid_thresholds: int = _limit(20_000, "candidates", "Candidate upshift speeds of a grid search, coarse and "
@@ -67,9 +72,9 @@ class Limits:
                             "dwell steps (4 bytes each).")
     search_evaluations: int = _limit(2_000_000, "schedules", "Schedules a genetic or GSI-logic search simulates "
                                      "over its cycle (population × generations, or the parameter combinations).")
-    evaluation_samples: int = _limit(2_000_000_000, "schedule × samples", "Schedules a search simulates in full "
-                                     "× intervals of its cycle (the work of genetic, GSI-logic and other "
-                                     "simulating searches).")
+    evaluation_samples: int = _limit(2_000_000_000, "schedule × intervals", "Schedules a search evaluates × "
+                                     "intervals of its cycle (a genetic search's evaluations, a grid's "
+                                     "neighbouring-threshold reserve tables).")
 
     def replace(self, values: Mapping[str, int]) -> "Limits":
         """A copy with ``values`` (limit name → value) applied; unknown names and non-positive values refused."""
@@ -125,7 +130,7 @@ def parse_assignments(items: list[str]) -> dict[str, int]:
 def exceeded(name: str, estimate: int | float, what: str, *, limits: Limits | None = None) -> str:
     """The message for ``what`` needing ``estimate`` of limit ``name``."""
     limits = limits or active()
-    return (f"{what} is {_number(estimate)}, above the limit {limits.describe(name)} "
+    return (f"{what} is {format_number(estimate)}, above the limit {limits.describe(name)} "
             f"(the authority can raise it: --limit {name}=VALUE)")
 
 
@@ -136,8 +141,9 @@ def check(name: str, estimate: int | float, what: str) -> str | None:
     return None
 
 
-def _number(value: int | float) -> str:
-    if isinstance(value, float) and not value.is_integer():
+def format_number(value: int | float) -> str:
+    """A count or estimate for messages: thousands separated, huge ones in scientific notation."""
+    if isinstance(value, float) and not value.is_integer() and abs(value) < 1000:
         return f"{value:.3g}"
     value = int(value)
     return f"{value:,}" if value < 10**15 else f"{value:.3e}"

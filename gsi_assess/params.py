@@ -34,6 +34,17 @@ class ParamsModel(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
+    def estimated_work(self, setting) -> list:
+        """The work these parameters will cost, estimated before anything runs.
+
+        :param setting: a :class:`~gsi_assess.workload.WorkSetting` (cycle length, gears, …).
+        :returns: :class:`~gsi_assess.workload.WorkItem` objects, each in the unit of a limit of
+            :mod:`gsi_assess.limits`; the pipeline sums them per limit and refuses the dossier when
+            a total is above its limit. The default states no work: override it in a model whose
+            parameters set the size of a computation (a search, a resampling, a Monte Carlo).
+        """
+        return []
+
 
 def _check_name(value: str) -> str:
     if not value.strip():

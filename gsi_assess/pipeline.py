@@ -23,6 +23,7 @@ from . import __version__
 from .context import RunContext
 from .dossier import LoadedDossier, VehicleSection, _loc, load_dossier
 from .errors import UserError
+from .workload import Workload, estimate_work
 from .inputfiles import allowed_dirs, allowing
 from .models.base import COLD_START_LIMITATION, cold_start_model
 from .models.validity import validity_domain
@@ -41,7 +42,7 @@ from .results import (
     UpshiftSpeeds,
     ValiditySummary,
 )
-from .settings import AuthoritySettings
+from .settings import AuthoritySettings, applied
 from .shifting import upshift_speeds_kmh
 from .simulate import evaluate, gear_fields, shift_events, trace
 from .units import G_PER_KG, M_PER_KM, rad_s_to_rpm
@@ -81,6 +82,13 @@ class Plan:
     """The model's validity domain (:mod:`gsi_assess.models.validity`)."""
     warnings: list = field(default_factory=list)
     """:class:`~gsi_assess.results.ResultWarning` found while resolving."""
+    priced: list = field(default_factory=list)
+    """(field path, validated parameter model, index of its cycle or None) of every part whose
+    ``estimated_work`` counts (:mod:`gsi_assess.workload`)."""
+    workload: Workload | None = None
+    """The run's estimated work, checked against the limits when the plan was resolved."""
+    loaded_cycles: dict = field(default_factory=dict)
+    """Recorded trips read while resolving (index → (cycle, repairs)), so a run reads each once."""
 
 
 @dataclass
@@ -148,6 +156,7 @@ def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> P
     from_dossier = d.model is not None
     params = validate(backend.params_model, model_data, doc=doc if from_dossier else None,
                       prefix=("model",) if from_dossier else (f"<model of vehicle {d.vehicle}>",))
+    priced = [("model", params, None)]
     with progress.step(f"vehicle model ({backend_name})"):
         if from_dossier:
             model = backend.build(params, vehicle, ctx.at("model"))
@@ -158,6 +167,7 @@ def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> P
     plan = Plan(loaded=loaded, registry=registry, context=ctx, vehicle_section=vehicle_section,
                 vehicle_origin=origin, vehicle=vehicle, model=model, model_backend=backend_name,
                 model_domain=validity_domain(model), warnings=input_warnings + model_checks(model, vehicle))
+    plan.priced.extend(priced)
     _refuse_cold_start_without_a_model(plan)
 
     schedule_names = [sel.name for sel in d.schedules]
@@ -174,6 +184,7 @@ def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> P
         where = f"schedules[{i}]"
         strategy = registry.entry("shift_strategy", selector.strategy, field=f"{where}.strategy", file=file)
         sparams = validate(strategy.spec.params_model, selector.model_dump(), doc=doc, prefix=("schedules", i))
+        plan.priced.append((where, sparams, None))
         schedule = strategy.spec.build(sparams, ctx.at(where))
         plan.schedules.append((selector, strategy, schedule))
 
@@ -194,6 +205,7 @@ def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> P
                                 field=f"{where}.chosen_name", hint="pick another name, e.g. OPT")
             names.add(chosen)
         plan.searches.append((strategy, sparams, where, cycle_name))
+        plan.priced.append((where, sparams, cycle_names.index(cycle_name)))
 
     if d.measurements is not None:
         from .measurements import parse_measurements
@@ -211,7 +223,21 @@ def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> P
 
     for i, name in enumerate(d.outputs.writers):
         plan.writers.append((name, registry.entry("report_writer", name, field=f"outputs.writers[{i}]", file=file)))
+    plan.priced.append(("uncertainty", d.uncertainty, None))
+    plan.workload = estimate_work(plan, [_intervals_of(plan, i) for i in range(len(plan.cycles))])
+    plan.workload.check(file=loaded.path, line_of=lambda f: loaded.document.line_of(_loc(f)))
     return plan
+
+
+def _intervals_of(plan: Plan, index: int) -> tuple[int, float]:
+    """(simulated intervals, interval length [s]) of cycle ``index``, known before anything is simulated: a
+    registered cycle's duration × hz; a recorded trip is read now (within the file limits) and kept."""
+    entry, cycle_entry, _ = plan.cycles[index]
+    if entry.name == "csv":
+        cycle, _ = load_cycle_of(plan, index)
+        return int(round(cycle.duration_s * entry.hz)), 1.0 / entry.hz
+    native = cycle_entry.spec.load()
+    return int(round(native.duration_s * entry.hz)), 1.0 / entry.hz
 
 
 def _refuse_cold_start_without_a_model(plan: Plan) -> None:
@@ -272,13 +298,15 @@ def load_cycle_of(plan: Plan, index: int):
     """The cycle of ``cycles[index]`` at its simulation rate (a recorded trip is read from its file)."""
     entry, cycle_entry, where = plan.cycles[index]
     if entry.name == "csv":
-        from .trips import load_trip
+        if index not in plan.loaded_cycles:
+            from .trips import load_trip
 
-        path = plan.context.resolve_path(entry.file, field=f"{where}.file")
-        cycle, repairs = load_trip(path, hz=entry.hz, speed_unit=entry.speed_unit, time_column=entry.time_column,
-                                   speed_column=entry.speed_column, grade_column=entry.grade_column,
-                                   repairs=entry.repairs, name=entry.label or path.stem)
-        return cycle, repairs
+            path = plan.context.resolve_path(entry.file, field=f"{where}.file")
+            plan.loaded_cycles[index] = load_trip(
+                path, hz=entry.hz, speed_unit=entry.speed_unit, time_column=entry.time_column,
+                speed_column=entry.speed_column, grade_column=entry.grade_column, repairs=entry.repairs,
+                name=entry.label or path.stem)
+        return plan.loaded_cycles[index]
     return cycle_entry.spec.load().resample(entry.hz), []
 
 
@@ -737,9 +765,16 @@ def run_assessment(dossier: str | Path, *, outdir: str | Path | None = None, reg
                    progress: Reporter = SILENT) -> Outcome:
     """Load, resolve, compute and (optionally) write an assessment.
 
-    :param settings: the authority's settings (signing key); needed to write a signed report.
+    :param settings: the authority's settings: signing key (needed to write a signed report), resource
+        limits and folders dossiers may name files in (the defaults without them).
     :param progress: where long steps report (:mod:`gsi_assess.progress`); silent by default.
     """
+    with applied(settings):
+        return _run_assessment(dossier, outdir=outdir, registry=registry, extra_plugins=extra_plugins, write=write,
+                               settings=settings, progress=progress)
+
+
+def _run_assessment(dossier, *, outdir, registry, extra_plugins, write, settings, progress) -> Outcome:
     with progress.step("resolve dossier"):
         registry = registry or build_registry(extra_plugins)
         loaded = load_dossier(dossier)

@@ -13,7 +13,14 @@ settings file is YAML (format ``gsi-assess-authority-settings``, version 1)::
       reason: GSI efficacy assessment report
       location: Ispra, IT
 
-Relative paths resolve against the settings file's folder. Each section is a pydantic model here,
+    limits:                          # resource limits raised (or lowered) for this authority's runs
+      yaml_nodes: 500000
+      schedules: 200
+    allowed_dirs:                    # folders, besides each dossier's own, that dossiers may name files in
+      - /srv/gsi/shared-trips
+
+Relative paths resolve against the settings file's folder. ``--limit NAME=VALUE`` and
+``--allow-dir DIR`` on the command line add to (and, for a limit, override) the file's. Each section is a pydantic model here,
 so ``gsi-assess schema --settings`` (JSON Schema) and the README's settings reference are generated
 from the same field descriptions. Further sections (such as resource limits) join
 :class:`AuthoritySettings` as fields of their own.
@@ -25,7 +32,10 @@ import re
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+import contextlib
+from typing import Iterator
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .errors import UserError
 from .validation import to_user_error
@@ -89,6 +99,29 @@ class AuthoritySettings(_Strict):
     signing: SigningSettings | None = Field(None, description="The signing key; needed when a dossier lists "
                                                               "the pdf writer or a fleet file asks for a "
                                                               "signed fleet report.")
+    limits: dict[str, int] = Field(default_factory=dict, description="Resource limits for this authority's runs "
+                                                                    "(limit name: whole number), replacing the "
+                                                                    "defaults; see the README's Limits table.")
+    allowed_dirs: list[str] = Field(default_factory=list, description="Folders, besides each dossier's own "
+                                                                      "folder tree, whose files dossiers may "
+                                                                      "name (e.g. a shared library of trips).")
+
+    @field_validator("limits")
+    @classmethod
+    def _known_limits(cls, values: dict[str, int]) -> dict[str, int]:
+        from .limits import DEFAULT
+
+        try:
+            DEFAULT.replace(values)
+        except UserError as exc:
+            raise ValueError(exc.message + (f" ({exc.hint})" if exc.hint else "")) from None
+        return values
+
+    def resource_limits(self):
+        """The :class:`~gsi_assess.limits.Limits` of runs under these settings."""
+        from .limits import DEFAULT
+
+        return DEFAULT.replace(self.limits)
 
     @classmethod
     def make(cls, **sections) -> "AuthoritySettings":
@@ -133,6 +166,10 @@ def load_settings(path: str | Path) -> AuthoritySettings:
                         line=error.line, hint=error.hint) from None
     if settings.signing is not None:
         settings = settings.model_copy(update={"signing": _absolute(settings.signing, path.absolute().parent)})
+    if settings.allowed_dirs:
+        base = path.absolute().parent
+        settings = settings.model_copy(update={"allowed_dirs": [str((base / Path(d).expanduser()).absolute())
+                                                                for d in settings.allowed_dirs]})
     return settings
 
 
@@ -144,18 +181,42 @@ def test_pki_settings(folder: str | Path) -> AuthoritySettings:
 test_pki_settings.__test__ = False  # not a pytest test
 
 
-def from_command_line(settings_file: str | Path | None, test_pki: str | Path | None) -> AuthoritySettings:
-    """The settings of ``--settings FILE`` and ``--test-pki DIR`` together (either may be None).
+def from_command_line(settings_file: str | Path | None, test_pki: str | Path | None, *,
+                      limits: dict[str, int] | None = None,
+                      allowed_dirs: list[str | Path] | None = None) -> AuthoritySettings:
+    """The settings of ``--settings FILE``, ``--test-pki DIR``, ``--limit NAME=VALUE`` and ``--allow-dir DIR``
+    together (any may be None): command-line limits override the file's, allowed folders add to them.
 
-    :raises UserError: when both name a signing key.
+    :raises UserError: when both name a signing key, or for an unknown limit.
     """
     settings = load_settings(settings_file) if settings_file is not None else AuthoritySettings.make()
+    if limits or allowed_dirs:
+        from .limits import DEFAULT
+
+        merged = {**settings.limits, **(limits or {})}
+        DEFAULT.replace(merged)  # unknown names and bad values named as the command line gave them
+        settings = settings.model_copy(update={
+            "limits": merged,
+            "allowed_dirs": [*settings.allowed_dirs, *(str(Path(d).expanduser().absolute()) for d in allowed_dirs or ())]})
     if test_pki is not None:
         if settings.signing is not None:
             raise UserError("both --test-pki and the settings file's `signing` name a signing key",
                             file=settings_file, field="signing", hint="give only one of them")
         settings = settings.model_copy(update={"signing": test_pki_settings(test_pki).signing})
     return settings
+
+
+@contextlib.contextmanager
+def applied(settings: AuthoritySettings | None) -> Iterator[None]:
+    """Run the body under the resource limits and allowed folders of ``settings`` (None: the defaults)."""
+    if settings is None:
+        yield
+        return
+    from .inputfiles import allowing
+    from .limits import applied as limits_applied
+
+    with limits_applied(settings.resource_limits()), allowing(settings.allowed_dirs):
+        yield
 
 
 def settings_json_schema() -> dict:

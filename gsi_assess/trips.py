@@ -71,6 +71,7 @@ import numpy as np
 from .cycle import DriveCycle, Phase
 from .csvtable import CsvSyntaxError, CsvTable, read_table
 from .cycle_data import PHASE_KINDS
+from . import limits as _limits
 from .errors import UserError, excerpt, excerpt_list
 from .inputfiles import read_bytes
 from .units import KMH_PER_M_S, M_PER_KM
@@ -663,6 +664,10 @@ def load_trip(
     if samples < 1:
         raise UserError(f"trip lasts {duration:g} s, less than one sample at {hz:g} Hz", file=path,
                         field=columns.time)
+    too_long = _limits.check("cycle_samples", samples, f"its number of intervals at {hz:g} Hz ({duration:g} s)")
+    if too_long:  # before the resampled arrays are allocated
+        raise UserError(f"trip too long to simulate: {too_long}", file=path, field=columns.time,
+                        hint="simulate a shorter trip or at a lower rate (hz)")
     grid = np.arange(samples + 1) / hz
     speed_m_s = s.speed_kmh / KMH_PER_M_S
     at_rate = len(grid) == len(s.time) and np.array_equal(grid + origin, s.time)

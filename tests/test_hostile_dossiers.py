@@ -176,6 +176,14 @@ def test_bad_field_is_refused_with_its_name(inline_dossier, tmp_path, capsys, fi
 TRIP = Path(__file__).resolve().parents[1] / "examples" / "trips" / "trip_1hz.csv"
 
 
+@pytest.fixture
+def nested_example(tmp_path) -> Path:
+    """A copy of the example dossier in ``tmp_path/dossier/``, so ``tmp_path`` is outside its folder."""
+    from conftest import copy_example
+
+    return copy_example(tmp_path / "dossier")
+
+
 def _with_trip(example_copy: Path, file: str) -> Path:
     text = example_copy.read_text()
     example_copy.write_text(text.replace("  - name: nedc_automatic", f"  - name: csv\n    file: '{file}'\n"
@@ -191,17 +199,17 @@ def _validate_bad(path: Path, capsys) -> str:
 
 
 @pytest.mark.parametrize("name", ["/etc/passwd", "../outside.csv", "/proc/self/environ", "sub/../../outside.csv"])
-def test_a_file_outside_the_dossier_folder_is_refused_naming_field_and_resolved_path(example_copy, capsys, name):
-    (example_copy.parent.parent / "outside.csv").write_text("time_s,speed_kmh\n0,0\n1,1\n")
-    message = _validate_bad(_with_trip(example_copy, name), capsys)
-    resolved = os.path.realpath(example_copy.parent / name)
+def test_a_file_outside_the_dossier_folder_is_refused_naming_field_and_resolved_path(nested_example, capsys, name):
+    (nested_example.parent.parent / "outside.csv").write_text("time_s,speed_kmh\n0,0\n1,1\n")
+    message = _validate_bad(_with_trip(nested_example, name), capsys)
+    resolved = os.path.realpath(nested_example.parent / name)
     assert "cycles[0].file" in message and "outside the dossier's folder" in message and resolved in message
 
 
-def test_a_symlink_leading_out_of_the_folder_is_refused(example_copy, capsys):
-    (example_copy.parent.parent / "outside.csv").write_text("time_s,speed_kmh\n0,0\n1,1\n")
-    (example_copy.parent / "trip.csv").symlink_to(example_copy.parent.parent / "outside.csv")
-    message = _validate_bad(_with_trip(example_copy, "trip.csv"), capsys)
+def test_a_symlink_leading_out_of_the_folder_is_refused(nested_example, capsys):
+    (nested_example.parent.parent / "outside.csv").write_text("time_s,speed_kmh\n0,0\n1,1\n")
+    (nested_example.parent / "trip.csv").symlink_to(nested_example.parent.parent / "outside.csv")
+    message = _validate_bad(_with_trip(nested_example, "trip.csv"), capsys)
     assert "outside the dossier's folder" in message and "outside.csv" in message
 
 
@@ -219,22 +227,91 @@ def test_a_fifo_named_as_a_trip_is_refused(example_copy, capsys):
 
 
 @pytest.mark.parametrize("pattern", ["../*.csv", "/etc/pass*", "dyno/../../*.csv"])
-def test_every_glob_match_is_confined(example_copy, capsys, pattern):
-    (example_copy.parent.parent / "outside.csv").write_text("# nothing\n")
-    text = example_copy.read_text().replace("    - dyno/*.csv", f"    - '{pattern}'")
-    example_copy.write_text(text)
-    message = _validate_bad(example_copy, capsys)
+def test_every_glob_match_is_confined(nested_example, capsys, pattern):
+    (nested_example.parent.parent / "outside.csv").write_text("# nothing\n")
+    text = nested_example.read_text().replace("    - dyno/*.csv", f"    - '{pattern}'")
+    nested_example.write_text(text)
+    message = _validate_bad(nested_example, capsys)
     assert "model.recordings[0]" in message and ("outside the dossier's folder" in message or "matches no" in message)
 
 
-def test_a_folder_the_authority_allows_may_hold_inputs(example_copy, capsys):
+def test_a_folder_the_authority_allows_may_hold_inputs(nested_example, capsys):
     from gsi_assess.inputfiles import allowing
 
-    shared = example_copy.parent.parent / "shared-trips"
+    shared = nested_example.parent.parent / "shared-trips"
     shared.mkdir()
     shutil.copy(TRIP, shared / "trip.csv")
-    path = _with_trip(example_copy, str(shared / "trip.csv"))
+    path = _with_trip(nested_example, str(shared / "trip.csv"))
     assert main(["validate", str(path)]) == 2
     capsys.readouterr()
     with allowing([shared]):
         assert main(["validate", str(path)]) == 0
+
+
+# ---------------------------------------------------------------- size of work
+SEARCH_CASES = [
+    # (search entry, limit the refusal names, field it names)
+    ({"strategy": "grid", "center_kmh": [15.1, 32.7, 50.1, 68.5], "fine_step_kmh": 1e-6}, "grid_thresholds",
+     "search[0].fine_step_kmh"),
+    ({"strategy": "grid", "center_kmh": [15.1, 32.7, 50.1, 68.5], "step_rpm": 1e-9}, "grid_schedules",
+     "search[0].step_rpm"),
+    ({"strategy": "dp", "min_dwell_s": 1e6}, "dp_states", "search[0].min_dwell_s"),
+    ({"strategy": "genetic", "population": 400, "generations": 10000}, "search_evaluations",
+     "search[0].generations"),
+    ({"strategy": "gsi_logic", "min_reserve_Nm": list(range(100)), "min_upshift_rpm": list(range(1000, 1100)),
+      "dwell_s": [1.0, 2.0]}, "schedule_samples", "search[0]"),
+]
+
+
+@pytest.mark.parametrize("search, limit, field", SEARCH_CASES, ids=[f"{s['strategy']}-{lim}" for s, lim, _ in
+                                                                   SEARCH_CASES])
+def test_search_too_large_is_refused_before_it_runs(inline_dossier, tmp_path, capsys, search, limit, field):
+    message = _run_bad(_write(tmp_path, _set(inline_dossier, "search", [search])), capsys)
+    assert limit in message and field in message and "estimated work" in message and "above the limit" in message
+
+
+def test_long_trip_is_refused_before_it_is_resampled(example_copy, capsys):
+    import math
+
+    rows = "\n".join(f"{t},{40 + 30 * math.sin(2 * math.pi * t / 120):.2f}" for t in range(60_000))
+    (example_copy.parent / "trip.csv").write_text("time_s,speed_kmh\n" + rows + "\n")
+    text = _with_trip(example_copy, "trip.csv").read_text()
+    example_copy.write_text(text.replace("    file: 'trip.csv'\n", "    file: 'trip.csv'\n    hz: 100\n", 1))
+    message = _validate_bad(example_copy, capsys)
+    assert "trip.csv" in message and "cycle_samples" in message
+
+
+def test_validate_prints_the_estimated_work(capsys):
+    from conftest import EXAMPLE
+
+    assert main(["validate", str(EXAMPLE)]) == 0
+    out = capsys.readouterr().out
+    assert "estimated work" in out and "grid_schedules: 50,625 of" in out and "dp_states:" in out
+
+
+def test_only_the_authority_raises_a_limit(inline_dossier, tmp_path, capsys):
+    path = _write(tmp_path, _set(inline_dossier, "search", [{"strategy": "dp", "min_dwell_s": 50.0}]))
+    assert main(["validate", str(path)]) == 2
+    assert "dp_states" in capsys.readouterr().err
+    assert main(["validate", str(path), "--limit", "dp_states=100000000"]) == 0
+    settings = tmp_path / "authority.yaml"
+    settings.write_text("format: gsi-assess-authority-settings\nformat_version: 1\nlimits:\n  dp_states: 100000000\n")
+    capsys.readouterr()
+    assert main(["validate", str(path), "--settings", str(settings)]) == 0
+
+
+def test_an_unknown_limit_on_the_command_line_is_a_clear_error(capsys):
+    from conftest import EXAMPLE
+
+    assert main(["validate", str(EXAMPLE), "--limit", "nodes=5"]) == 2
+    assert "unknown limit 'nodes'" in _single_error(capsys.readouterr().err)
+
+
+def test_allow_dir_on_the_command_line(nested_example, capsys):
+    shared = nested_example.parent.parent / "shared-trips"
+    shared.mkdir()
+    shutil.copy(TRIP, shared / "trip.csv")
+    path = _with_trip(nested_example, str(shared / "trip.csv"))
+    assert main(["validate", str(path)]) == 2
+    assert "outside the dossier's folder" in capsys.readouterr().err
+    assert main(["validate", str(path), "--allow-dir", str(shared)]) == 0

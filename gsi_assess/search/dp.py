@@ -20,9 +20,11 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from ..errors import UserError
+from ..params import ParamsModel
+from ..workload import WorkItem, count
 from ..simulate import evaluate, shift_events
 from ..units import G_PER_KG, RPM_PER_RAD_S
 from .common import SearchSetting, fuel_dict
@@ -33,13 +35,19 @@ INFEASIBLE_PENALTY_KG = 1.0e3
 """Cost of one interval outside the limits: far above the fuel of any cycle."""
 
 
-class DpParams(BaseModel):
+class DpParams(ParamsModel):
     """Dynamic-programming lower bound on fuel over all gear sequences."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
     strategy: Literal["dp"] = "dp"
     cycle: str | None = Field(None, description="Cycle to bound (default: the dossier's first).")
     min_dwell_s: float = Field(1.0, ge=0, description="Minimum time between gear changes [s].")
+
+    def estimated_work(self, setting) -> list[WorkItem]:
+        """States of the forward pass: intervals × gears × dwell steps (two int16 predecessors each)."""
+        dwell = max(1, int(round(self.min_dwell_s / setting.dt_s)))
+        return [WorkItem("dp_states", float(setting.intervals) * setting.gear_count * dwell,
+                         f"{count(setting.intervals)} intervals × {setting.gear_count} gears × {count(dwell)} "
+                         f"dwell steps", field=f"{setting.field}.min_dwell_s")]
 
 
 def optimal_gears(setting: SearchSetting, min_dwell_s: float) -> np.ndarray:

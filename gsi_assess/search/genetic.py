@@ -12,7 +12,10 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
+
+from ..params import Name, ParamsModel
+from ..workload import WorkItem, count
 
 from ..errors import UserError
 from ..units import KMH_PER_M_S
@@ -22,10 +25,9 @@ from .outcome import GeneticSearchResult
 from .pareto import pareto_indices
 
 
-class GeneticParams(BaseModel):
+class GeneticParams(ParamsModel):
     """NSGA-II over continuous upshift speeds, within the grid's ranges."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
     strategy: Literal["genetic"] = "genetic"
     cycle: str | None = Field(None, description="Cycle to search on (default: the dossier's first).")
     seed: int = Field(1, ge=0, description="Random seed (results are reproducible for a given seed).")
@@ -36,7 +38,24 @@ class GeneticParams(BaseModel):
     above_rpm: float = Field(200.0, ge=0, description="Range above the centre [rpm].")
     below_rpm: float = Field(500.0, ge=0, description="Range below the centre [rpm].")
     hysteresis_kmh: float = Field(0.5, ge=0, description="Downshift below upshift speed minus this [km/h].")
-    chosen_name: str = Field("OPT-GA", min_length=1, description="Name of the chosen schedule in the results.")
+    chosen_name: Name = Field("OPT-GA", description="Name of the chosen schedule in the results.")
+
+    def estimated_work(self, setting) -> list[WorkItem]:
+        """Schedules evaluated (population × generations), each over the cycle's intervals, a population
+        at a time."""
+        evaluations = float(self.population) * self.generations
+        where = setting.field
+        return [
+            WorkItem("search_evaluations", evaluations,
+                     f"population × generations = {count(self.population)} × {count(self.generations)}",
+                     field=f"{where}.generations"),
+            WorkItem("evaluation_samples", evaluations * setting.intervals,
+                     f"{count(evaluations)} evaluations × {count(setting.intervals)} intervals",
+                     field=f"{where}.generations"),
+            WorkItem("schedule_samples", float(self.population) * setting.intervals,
+                     f"population {count(self.population)} × {count(setting.intervals)} intervals held at once",
+                     field=f"{where}.population"),
+        ]
 
 
 def _evaluate_rows(problem, x, bands, rows):

@@ -22,9 +22,11 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
 from ..errors import UserError
+from ..params import Name, ParamsModel
+from ..workload import WorkItem, count
 from ..units import KMH_PER_M_S
 from .common import RISING_TOLERANCE_M_S, SearchSetting, found, simulate_thresholds
 from .outcome import FineGridResult, GridSearchResult
@@ -40,10 +42,9 @@ DRIVABILITY_METRIC = ("mean torque reserve [N·m] over the intervals under posit
                       "drivable); it decomposes per threshold like fuel, so it is exact on every schedule")
 
 
-class GridParams(BaseModel):
+class GridParams(ParamsModel):
     """Exhaustive search over discretised upshift points."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
     strategy: Literal["grid"] = "grid"
     cycle: str | None = Field(None, description="Cycle to search on (default: the dossier's first).")
     center_kmh: list[float] | None = Field(None, description="Upshift speeds into gears 2…G the grid is centred "
@@ -56,7 +57,7 @@ class GridParams(BaseModel):
     hysteresis_kmh: float = Field(0.5, ge=0, description="Downshift below upshift speed minus this [km/h].")
     fine_step_kmh: float | None = Field(0.1, gt=0, description="Step of the fine grid whose exact optimum is "
                                                                "also found [km/h]; null to skip.")
-    chosen_name: str = Field("OPT", min_length=1, description="Name under which the chosen schedule is "
+    chosen_name: Name = Field("OPT", description="Name under which the chosen schedule is "
                                                               "simulated and reported beside the others.")
 
     @model_validator(mode="after")
@@ -67,6 +68,27 @@ class GridParams(BaseModel):
             raise ValueError(f"the range (above_rpm + below_rpm = {self.above_rpm + self.below_rpm:g} rpm) is "
                              f"smaller than one step_rpm ({self.step_rpm:g} rpm)")
         return self
+
+    def estimated_work(self, setting) -> list[WorkItem]:
+        """Coarse-grid schedules (candidates per gear to the power of the switches), candidate speeds of
+        the coarse and fine grids (one pass over the cycle each) and the neighbouring-pair reserve tables."""
+        switches = setting.gear_count - 1
+        per_gear = float(np.floor((self.below_rpm + self.above_rpm) / self.step_rpm + 1e-9) + 1)
+        fine = 0.0
+        if self.fine_step_kmh:
+            span_rpm = self.below_rpm + self.above_rpm
+            fine = sum(span_rpm / setting.rpm_per_kmh[k + 1] / self.fine_step_kmh + 2 for k in range(switches))
+        where = setting.field
+        return [
+            WorkItem("grid_schedules", per_gear ** switches,
+                     f"{count(per_gear)} candidates per gear ^ {switches} gear switches", field=f"{where}.step_rpm"),
+            WorkItem("grid_thresholds", per_gear * switches + fine,
+                     f"{count(per_gear * switches)} coarse + {count(fine)} fine-grid candidate speeds",
+                     field=f"{where}.fine_step_kmh" if fine > per_gear * switches else f"{where}.step_rpm"),
+            WorkItem("evaluation_samples", per_gear * per_gear * max(switches - 1, 0) * setting.intervals,
+                     f"{count(per_gear)}² candidate pairs × {max(switches - 1, 0)} gears × "
+                     f"{count(setting.intervals)} intervals", field=f"{where}.step_rpm"),
+        ]
 
 
 def grid_candidates(setting: SearchSetting, params: GridParams, center_kmh: list[float]) -> list[np.ndarray]:

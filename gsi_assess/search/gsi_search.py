@@ -15,7 +15,10 @@ import itertools
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
+
+from ..params import Name, ParamsModel
+from ..workload import WorkItem, count
 
 from ..errors import UserError
 from ..gsi_logic import gsi_gears
@@ -25,10 +28,9 @@ from .common import SearchSetting, fuel_dict
 from .outcome import Out
 
 
-class GsiSearchParams(BaseModel):
+class GsiSearchParams(ParamsModel):
     """Grid over the GSI logic's parameters."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
     strategy: Literal["gsi_logic"] = "gsi_logic"
     cycle: str | None = Field(None, description="Cycle to calibrate on (default: the dossier's first).")
     min_reserve_Nm: list[float] = Field([0.0, 10.0, 20.0, 30.0, 40.0], min_length=1,
@@ -36,7 +38,18 @@ class GsiSearchParams(BaseModel):
     min_upshift_rpm: list[float] = Field([1100.0, 1200.0, 1300.0, 1400.0], min_length=1,
                                          description="Minimum post-upshift engine speeds to try [rpm].")
     dwell_s: list[float] = Field([1.0, 2.0, 3.0], min_length=1, description="Dwell times to try [s].")
-    chosen_name: str = Field("GSI-OPT", min_length=1, description="Name of the chosen calibration in the results.")
+    chosen_name: Name = Field("GSI-OPT", description="Name of the chosen calibration in the results.")
+
+    def estimated_work(self, setting) -> list[WorkItem]:
+        """Every combination of the parameter lists is simulated in full over the cycle."""
+        combos = float(len(self.min_reserve_Nm) * len(self.min_upshift_rpm) * len(self.dwell_s))
+        what = (f"{len(self.min_reserve_Nm)} × {len(self.min_upshift_rpm)} × {len(self.dwell_s)} parameter "
+                f"combinations")
+        return [
+            WorkItem("search_evaluations", combos, what, field=setting.field),
+            WorkItem("schedule_samples", combos * setting.intervals,
+                     f"{what} × {count(setting.intervals)} intervals", field=setting.field),
+        ]
 
 
 class GsiCalibration(Out):
