@@ -253,7 +253,7 @@ def _refuse_cold_start_without_a_model(plan: Plan) -> None:
                 hint="simulate start: hot (the study's procedure), or use a model backend with a cold-start model")
 
 
-def _cold_start_fuel(cold, fields, gears: np.ndarray) -> np.ndarray:
+def cold_start_fuel(cold, fields, gears: np.ndarray) -> np.ndarray:
     """Fuel rates [kg/s] (schedules, intervals) of gear sequences run from a cold start."""
     out = np.empty(gears.shape)
     for k, sequence in enumerate(gears):
@@ -375,7 +375,7 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
     cold = cold_start_model(plan.model) if entry.start == "cold" else None
     cold_rates = None
     if cold is not None:
-        cold_rates = _cold_start_fuel(cold, fields, gears)
+        cold_rates = cold_start_fuel(cold, fields, gears)
         by_phase = np.stack([cold_rates[:, fields.phase_index == j].sum(axis=1) * fields.dt_s
                              for j in range(len(cycle.phases))], axis=1)
         batch = dataclasses.replace(batch, fuel_kg_by_phase=by_phase)

@@ -168,9 +168,10 @@ def judge_shares(plan, cycle_key: str, cycle_result, where_of: dict[str, str]) -
                 field=where_of.get(name, "validity"),
                 hint="extend the model's data to what the cycle asks of it, or set validity.outside_domain: warn "
                      "to run with the share stated on the report's cover")
+        sentence = over.sentence()
         warnings.append(ResultWarning(
             code="OUTSIDE_VALIDITY_DOMAIN", field=f"cycles.{cycle_key}.schedules.{name}.validity.fuel_pct",
-            message=over.sentence()[0].upper() + over.sentence()[1:]
+            message=sentence[0].upper() + sentence[1:]
             + (f", above the limit of {limit:g} % accepted by validity.outside_domain: warn"
                if share.fuel_pct > limit else f" (limit {limit:g} %)") + ".",
             value=share.fuel_pct, unit="%", expected=[0.0, limit],

@@ -93,7 +93,7 @@ def _status(name, s, definition) -> BaselineStatus:
 def _r83_reference(plan, prepared, key, cycle_result, judged, legal_reading: str, baseline_name: str):
     """The judged schedule against the other reading of an R83 baseline, simulated on this cycle."""
     from .builtins.strategies import R83_READINGS, R83Schedule
-    from .pipeline import _cold_start_fuel, constraint_violations
+    from .pipeline import cold_start_fuel, constraint_violations
     from .models.base import cold_start_model
     from .simulate import evaluate
 
@@ -107,7 +107,7 @@ def _r83_reference(plan, prepared, key, cycle_result, judged, legal_reading: str
     fuel_by_phase = batch.fuel_kg_by_phase[0]
     cold = cold_start_model(plan.model) if p.entry.start == "cold" else None
     if cold is not None:
-        rates = _cold_start_fuel(cold, fields, sequence.gear[None, :])[0]
+        rates = cold_start_fuel(cold, fields, sequence.gear[None, :])[0]
         fuel_by_phase = np.array([rates[fields.phase_index == j].sum() * fields.dt_s
                                   for j in range(len(p.cycle.phases))])
     keys = [ph.name for ph in p.cycle.phases] + ["total"]
@@ -131,7 +131,7 @@ def _r83_reference(plan, prepared, key, cycle_result, judged, legal_reading: str
         min_post_upshift_rpm=post_rpm, min_torque_reserve_Nm=r_min, saving_pct=saving, co2_saving_g_km=co2_saving)
 
 
-def _legal_reference(base, judged, reading: str, cycle_result) -> ReferenceSaving:
+def _legal_reference(base, judged, reading: str) -> ReferenceSaving:
     from .builtins.strategies import R83_READINGS
 
     saving = None if judged is None else dict(judged.saving_pct)
@@ -170,7 +170,7 @@ def _reference_sentence(ref: ReferenceSaving, legal: ReferenceSaving, judged_nam
 
 
 # ------------------------------------------------------------------ per cycle
-def _cycle_verdict(plan, prepared, key, c, judged_name, result) -> CycleVerdict:
+def _cycle_verdict(plan, prepared, key, c, judged_name) -> CycleVerdict:
     constraints = plan.loaded.dossier.constraints
     base = c.schedules[c.baseline]
     definition = _definition(plan, base)
@@ -180,7 +180,7 @@ def _cycle_verdict(plan, prepared, key, c, judged_name, result) -> CycleVerdict:
     references = []
     reading = _r83_reading_of(plan, c.baseline)
     if reading is not None and key in prepared:
-        legal = _legal_reference(base, judged, reading, c)
+        legal = _legal_reference(base, judged, reading)
         references = [legal, _r83_reference(plan, prepared, key, c, judged, reading, c.baseline)]
     if not base.meets_constraints:
         sentence = (f"On {key} the baseline {c.baseline} ({definition}) fails its own limits: "
@@ -314,7 +314,7 @@ def build_verdict(plan, result, prepared) -> Verdict:
     and validation computed); ``prepared`` holds each cycle's physics (:class:`~gsi_assess.pipeline.Prepared`)."""
     d = plan.loaded.dossier
     judged = result.gsi_schedule
-    cycles = {key: _cycle_verdict(plan, prepared, key, c, judged, result) for key, c in result.cycles.items()}
+    cycles = {key: _cycle_verdict(plan, prepared, key, c, judged) for key, c in result.cycles.items()}
     measured = _measured(result, judged, d.baseline)
     mv = _model_validation(result, d.validity.validation_error_limit_pct)
     caveats = [s for cv in cycles.values() for s in cv.caveats]
