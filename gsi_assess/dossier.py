@@ -288,6 +288,16 @@ class ModelSelector(ParamsModel):
                                                   "fields of this section belong to the backend.")
 
 
+class ModelComparisonEntry(Strict):
+    """A second vehicle model the dossier's schedules are also simulated with."""
+
+    label: Name = Field(min_length=1, description="Name of the comparison model in results and report, e.g. "
+                                                 "'quadratic, calibrated from ramp tests'.")
+    model: ModelSelector | None = Field(None, description="A model section (backend and its fields, as the "
+                                                          "dossier's `model`); omitted: the vehicle plugin's own "
+                                                          "model.")
+
+
 class ScheduleSelector(ParamsModel):
     model_config = ConfigDict(extra="allow", frozen=True)
     name: Name = Field(description="Schedule name used in results, e.g. STD, A, B, C.")
@@ -400,6 +410,10 @@ class Dossier(Strict):
                                                                            "in order; grid and genetic add their "
                                                                            "chosen schedule to every cycle, dp "
                                                                            "gives the optimality gaps.")
+    compare_models: list[ModelComparisonEntry] = Field(
+        default_factory=list, description="Other vehicle models to simulate the same gear sequences with (e.g. a "
+        "quadratic calibrated from ramp tests against a measured map): fuel and savings per model, and their "
+        "differences from the assessment's model.")
     measurements: dict | None = Field(None, description="Measured Type 1 tests (see the measurements reference "
                                                         "below): individual tests and/or published summaries.")
     statistics: StatisticsSection = Field(default_factory=StatisticsSection,
@@ -431,6 +445,9 @@ class Dossier(Strict):
             if s.name in seen:
                 raise ValueError(f"schedule name {s.name!r} is used twice (second time at schedules[{i}])")
             seen.add(s.name)
+        labels = [c.label for c in self.compare_models]
+        if len(set(labels)) != len(labels):
+            raise ValueError("compare_models: each comparison model needs its own label")
         if self.baseline not in seen:
             raise ValueError(f"baseline {self.baseline!r} is not one of the schedules ({', '.join(sorted(seen))})")
         if self.gsi_schedule is not None and self.gsi_schedule not in seen:

@@ -89,6 +89,8 @@ class Plan:
     """The run's estimated work, checked against the limits when the plan was resolved."""
     loaded_cycles: dict = field(default_factory=dict)
     """Recorded trips read while resolving (index → (cycle, repairs)), so a run reads each once."""
+    comparisons: list = field(default_factory=list)
+    """(label, backend name, model) of the dossier's comparison models."""
 
 
 @dataclass
@@ -129,16 +131,16 @@ def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> P
     file = str(loaded.path)
 
     model_data = None if d.model is None else d.model.model_dump()
+    supplied_model = None
     if isinstance(d.vehicle, str):
         spec = registry.get("vehicle", d.vehicle, field="vehicle", file=file)
         supplied = spec.load()
         vehicle_section = validate(VehicleSection, supplied["vehicle"], doc=None, prefix=(f"<vehicle {d.vehicle}>",))
         origin = f"vehicle plugin {d.vehicle!r} ({registry.entry('vehicle', d.vehicle).provider.distribution})"
-        if model_data is None:
-            model_data = supplied.get("model")
-            if model_data is None:
-                raise ctx.error(f"vehicle plugin {d.vehicle!r} supplies no model", field="vehicle",
-                                hint="add a `model` section")
+        supplied_model = supplied.get("model")
+        if model_data is None and supplied_model is None:
+            raise ctx.error(f"vehicle plugin {d.vehicle!r} supplies no model", field="vehicle",
+                            hint="add a `model` section")
     else:
         vehicle_section = d.vehicle
         origin = "inline in the dossier"
@@ -151,22 +153,39 @@ def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> P
     ctx.vehicle = vehicle
     ctx.vehicle_section = vehicle_section
 
-    backend_name = model_data.get("backend", "quadratic")
-    backend = registry.get("vehicle_model", backend_name, field="model.backend", file=file)
-    from_dossier = d.model is not None
-    params = validate(backend.params_model, model_data, doc=doc if from_dossier else None,
-                      prefix=("model",) if from_dossier else (f"<model of vehicle {d.vehicle}>",))
-    priced = [("model", params, None)]
-    with progress.step(f"vehicle model ({backend_name})"):
-        if from_dossier:
-            model = backend.build(params, vehicle, ctx.at("model"))
-        else:  # files named by the vehicle plugin's own model section live in its package, not the dossier's folder
+    priced: list = []
+
+    def build_model(data: dict | None, where: str):
+        """(backend name, model) of a model section: from the dossier at ``where``, or the vehicle plugin's (None)."""
+        from_dossier = data is not None
+        if not from_dossier:
+            data, doc_, prefix = supplied_model, None, (f"<model of vehicle {d.vehicle}>",)
+        else:
+            doc_, prefix = doc, _loc(where)
+        name = data.get("backend", "quadratic")
+        backend = registry.get("vehicle_model", name, field=f"{where}.backend", file=file)
+        params = validate(backend.params_model, data, doc=doc_, prefix=prefix)
+        priced.append((where, params, None))
+        with progress.step(f"vehicle model ({name})" if where == "model" else f"comparison model ({name})"):
+            if from_dossier:
+                return name, backend.build(params, vehicle, ctx.at(where))
+            # files named by the vehicle plugin's own model section live in its package, not the dossier's folder
             with allowing([*allowed_dirs(), _package_dir(registry.entry("vehicle", d.vehicle).spec.load)]):
-                model = backend.build(params, vehicle, ctx.at("model"))
+                return name, backend.build(params, vehicle, ctx.at(where))
+
+    backend_name, model = build_model(model_data, "model")
 
     plan = Plan(loaded=loaded, registry=registry, context=ctx, vehicle_section=vehicle_section,
                 vehicle_origin=origin, vehicle=vehicle, model=model, model_backend=backend_name,
                 model_domain=validity_domain(model), warnings=input_warnings + model_checks(model, vehicle))
+    for i, entry in enumerate(d.compare_models):
+        where = f"compare_models[{i}].model"
+        if entry.model is None and supplied_model is None:
+            raise ctx.error("a comparison model without a `model` section means the vehicle plugin's own model, "
+                            "and this vehicle comes with none", field=f"compare_models[{i}]",
+                            hint="give the comparison model's section under `model:`")
+        name, other = build_model(None if entry.model is None else entry.model.model_dump(), where)
+        plan.comparisons.append((entry.label, name, other))
     plan.priced.extend(priced)
     _refuse_cold_start_without_a_model(plan)
 
@@ -611,6 +630,12 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
 
     with progress.step("uncertainty"):
         uncertainty, _ = assess_uncertainty(plan, cycles, artefacts)
+    comparisons = []
+    if plan.comparisons:
+        from .model_comparison import compare_models
+
+        with progress.step("model comparison"):
+            comparisons = compare_models(plan, cycles, artefacts)
 
     used: list[PluginUse] = []
     seen = set()
@@ -626,6 +651,8 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
     if isinstance(d.vehicle, str):
         use(plan.registry.entry("vehicle", d.vehicle))
     use(plan.registry.entry("vehicle_model", plan.model_backend))
+    for _, backend_name, _ in plan.comparisons:
+        use(plan.registry.entry("vehicle_model", backend_name))
     for _, cycle_entry, _ in plan.cycles:
         use(cycle_entry)
     for _, strategy, _ in plan.schedules:
@@ -654,6 +681,7 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         constraints=d.constraints.model_dump(mode="json"),
         cycles=cycles,
         search=search_results,
+        model_comparison=comparisons,
         measurements=measured,
         measurements_cycle=plan.measurements_cycle if measured is not None else None,
         validation=validation,

@@ -313,6 +313,30 @@ class Verdict(Out):
                                                                  "(the report's cover).")
 
 
+class ComparedSchedule(Out):
+    fuel_g: dict[str, float] = Field(description="Fuel per phase and 'total' with the comparison model [g].")
+    fuel_difference_pct: dict[str, float] = Field(description="(comparison − assessment model) / assessment model "
+                                                              "fuel, per phase and 'total' [%].")
+    saving_pct: dict[str, float] = Field(description="Saving against the cycle's baseline with the comparison model, "
+                                                     "per phase and 'total' [%].")
+    saving_difference_pct: dict[str, float] = Field(description="Comparison model's saving − the assessment model's "
+                                                                "saving, per phase and 'total' [percentage points].")
+
+
+class ComparedCycle(Out):
+    baseline: str = Field(description="Baseline schedule the savings are against.")
+    schedules: dict[str, ComparedSchedule] = Field(description="Every schedule reported on the cycle, simulated "
+                                                               "with the same gear sequence.")
+
+
+class ModelComparison(Out):
+    label: str = Field(description="The comparison model's label from the dossier.")
+    backend: str = Field(description="Backend that built it.")
+    model: dict = Field(description="The comparison model as built by its backend (as `model`).")
+    cycles: dict[str, ComparedCycle] = Field(description="Per cycle of the assessment.")
+    not_compared: dict[str, str] = Field(default_factory=dict, description="Cycles left out, with the reason.")
+
+
 class AssessmentResult(Out):
     format: str = Field(FORMAT_NAME, description="Always 'gsi-assess-results'.")
     format_version: int = Field(FORMAT_VERSION, description="Results format version.")
@@ -329,6 +353,9 @@ class AssessmentResult(Out):
     cycles: dict[str, CycleResult]
     search: list[SearchResult] = Field(default_factory=list, description="Results of the dossier's searches, "
                                                                          "in order.")
+    model_comparison: list[ModelComparison] = Field(
+        default_factory=list, description="The dossier's comparison models (compare_models): the same gear "
+        "sequences simulated with each, fuel and savings against the assessment's model.")
     measurements: dict[str, dict[str, dict[str, MeasuredStats]]] | None = Field(
         None, description="Statistics of the measured tests: [start][phase][schedule].")
     measurements_cycle: str | None = Field(None, description="Cycle whose phase distances turn measured fuel into "

@@ -11,6 +11,8 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 DATA = REPO / "tests" / "data"
 EXAMPLE = REPO / "examples" / "berlingo" / "dossier.yaml"
+CADDY = REPO / "examples" / "caddy" / "dossier.yaml"
+"""The measured-engine example (vehicle plugin gsi-assess-caddy-tdi)."""
 GTR15_ARCHIVE = DATA / "gtr15" / "reference-cases.tar.xz"
 
 
@@ -50,6 +52,16 @@ def example_outcome(registry):
     from gsi_assess.pipeline import run_assessment
 
     return run_assessment(EXAMPLE, registry=registry, write=False)
+
+
+@pytest.fixture(scope="session")
+def caddy_outcome(registry):
+    """The measured-engine example dossier, run once per session without writing files."""
+    from gsi_assess.pipeline import run_assessment
+
+    if "caddy-tdi" not in registry.names("vehicle"):
+        pytest.fail("the example plugin gsi-assess-caddy-tdi is not installed; run the README's test command")
+    return run_assessment(CADDY, registry=registry, write=False)
 
 
 def copy_example(target_dir: Path) -> Path:

@@ -126,6 +126,8 @@ def test_lookup_model_of_the_plugin_is_its_truth_engine(registry):
     vehicle = VehicleSection.model_validate(supplied["vehicle"]).to_vehicle()
 
     class Paths:  # the plugin gives absolute paths; resolving them is the identity
+        field = "model"
+
         def resolve_path(self, value, field):
             return Path(value)
 
@@ -139,13 +141,6 @@ def test_lookup_model_of_the_plugin_is_its_truth_engine(registry):
 
 
 # ------------------------------------------------------------------ the example dossier
-@pytest.fixture(scope="module")
-def caddy_outcome(registry):
-    from gsi_assess.pipeline import run_assessment
-
-    return run_assessment(CADDY, registry=registry, write=False)
-
-
 def test_example_schedules_follow_the_studys_design_rule(caddy_outcome):
     import yaml
 

@@ -58,6 +58,19 @@ schedules:
 constraints:
   min_post_upshift_rpm: 1100
 
+# The study's calibration procedure on a real engine (section 2.1): quadratic surfaces per gear
+# calibrated from pedal-ramp recordings of gears 2-4 (gears 1 and 5 extrapolated), recorded on the
+# virtual chassis dynamometer from the MEASURED map (dyno/README.md). Every schedule is also simulated
+# with it: how much of a GSI saving survives the quadratic approximation of a real engine?
+compare_models:
+  - label: quadratic, calibrated from ramp tests
+    model:
+      backend: ramp_calibration
+      recordings:
+        - dyno/*.csv
+      extrapolate: [1, 5]
+      source: "virtual-dynamometer ramp tests of gears 2-4 with the measured VW 1.9 TDI map as the engine (dyno/README.md)"
+
 search:
   # The study's exhaustive search: upshift points in 50 rpm steps from 500 rpm below to 200 rpm above
   # the baseline's observed first upshift speeds (the default centre), plus the exact optimum of a

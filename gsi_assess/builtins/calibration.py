@@ -63,13 +63,14 @@ def build_lookup(params: LookupParams, vehicle, context):
     )
     from gsi_assess.units import RPM_PER_RAD_S
 
-    map_path = context.resolve_path(params.file, field="model.file")
+    where = getattr(context, "field", None) or "model"
+    map_path = context.resolve_path(params.file, field=f"{where}.file")
     fuel_map = read_fuel_map(map_path)
     check_map_covers(fuel_map, vehicle, idle_from_map=params.idle_fuel_g_s is None, source=str(map_path))
     full_load = None
     if params.full_load_file:
         span = (vehicle.min_drive_speed_rad_s * RPM_PER_RAD_S, vehicle.max_speed_rad_s * RPM_PER_RAD_S)
-        full_load = read_full_load(context.resolve_path(params.full_load_file, field="model.full_load_file"),
+        full_load = read_full_load(context.resolve_path(params.full_load_file, field=f"{where}.full_load_file"),
                                    span_rpm=span)
     idle = None if params.idle_fuel_g_s is None else params.idle_fuel_g_s / G_PER_KG
     source = params.source or (fuel_map.provenance[0] if fuel_map.provenance else f"fuel map {params.file}")
@@ -101,7 +102,7 @@ def _expand(params: RampCalibrationParams, context) -> list[tuple[str, Path, str
     base = context.loaded.base_dir
     out: list[tuple[str, Path, str]] = []
     for i, item in enumerate(params.recordings):
-        field = f"model.recordings[{i}]"
+        field = f"{getattr(context, 'field', None) or 'model'}.recordings[{i}]"
         if any(ch in item for ch in "*?["):
             matches = sorted(p for p in glob.glob(str(base / item)) if os.path.isfile(p))
             if not matches:
@@ -134,7 +135,8 @@ def build_ramp_calibration(params: RampCalibrationParams, vehicle, context):
             calibration = calibrate(tests, vehicle, selection=params.selection, fit=params.fit,
                                     extrapolate=params.extrapolate, idle_fuel_kg_s=idle)
     except CalibrationRefused as exc:
-        raise context.error(exc.message, field=f"model.{exc.field}" if exc.field else "model", hint=exc.hint) from None
+        where = getattr(context, "field", None) or "model"
+        raise context.error(exc.message, field=f"{where}.{exc.field}" if exc.field else where, hint=exc.hint) from None
     source = params.source or calibration.describe_source()
     return calibration.model(source)
 

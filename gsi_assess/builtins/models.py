@@ -75,14 +75,15 @@ class QuadraticParams(BaseModel):
 
 def build_quadratic(params: QuadraticParams, vehicle, context) -> QuadraticModel:
     if params.file:
-        path = context.resolve_path(params.file, field="model.file")
+        path = context.resolve_path(params.file, field=f"{getattr(context, 'field', None) or 'model'}.file")
         doc = read_yaml(path, what="model coefficient file")
         data = validate(QuadraticSurfaces, doc.data, doc=doc)
         surfaces, idle, source, field = data.surfaces, data.idle_fuel_g_s, data.source or str(params.file), "surfaces"
         validity, unknown = data.validity, f"the model file {params.file} declares no validity range"
     else:
-        surfaces, idle, source, field = params.surfaces, params.idle_fuel_g_s, params.source, "model.surfaces"
-        validity, unknown = params.validity, "the coefficients declare no validity range (model.validity)"
+        where = getattr(context, "field", None) or "model"
+        surfaces, idle, source, field = params.surfaces, params.idle_fuel_g_s, params.source, f"{where}.surfaces"
+        validity, unknown = params.validity, f"the coefficients declare no validity range ({where}.validity)"
     by_gear = {s.gear: s for s in surfaces}
     missing = [g for g in range(1, vehicle.gear_count + 1) if g not in by_gear]
     if missing:

@@ -1,0 +1,85 @@
+# The study's procedure as it would be run without the engine map: the model is the quadratic
+# calibrated from ramp tests of gears 2-4 (gears 1 and 5 extrapolated), the grid search optimises on
+# it, and the MEASURED map of the vehicle plugin (compare_models without a `model`: the plugin's own
+# lookup model) then says what each schedule, the search's optimum included, really saves.
+# Run it with:  gsi-assess examples/caddy/calibrated.yaml
+format: gsi-assess-dossier
+format_version: 1
+
+assessment:
+  report_number: GSI-EX-2026-003
+  authority: Example Type-Approval Authority (fictitious)
+  technical_service: Example Technical Service (fictitious)
+  laboratory: Virtual chassis dynamometer (simulation only)
+  manufacturer: Example manufacturer (example vehicle; not a real approval)
+  vehicle:
+    make: Example (Caddy-class panel van)
+    type: N1 van 1.9 TDI 66 kW
+    variant: measured ORNL engine map
+    category: N1
+    vin: EXAMPLE000000002
+  report_date: 2026-12-12
+  place: Bath
+  signatory: Example Signatory, Head of Technical Service
+  remarks:
+    - Example assessment on a measured engine map (VW 1.9 TDI, ORNL 1999, via NREL ADVISOR); the body, road load and gearing are assumed (see the vehicle plugin).
+    - No Type 1 test of this vehicle exists; every figure is simulated.
+
+vehicle: caddy-tdi
+
+# The study's model: quadratic surfaces calibrated from the (virtual) ramp tests of dyno/.
+model:
+  backend: ramp_calibration
+  recordings:
+    - dyno/*.csv
+  extrapolate: [1, 5]
+  source: "virtual-dynamometer ramp tests of gears 2-4 with the measured VW 1.9 TDI map as the engine (dyno/README.md)"
+
+cycles:
+  - name: nedc_automatic   # the study drives the automatic-transmission trace
+    hz: 10                 # the study simulates at 10 Hz
+    start: hot
+
+baseline: STD
+gsi_schedule: C
+
+# A, B and C follow the study's design rule (section 2.2): every upshift at a higher road speed than
+# the one before, and a minimum engine speed after the upshift of 1300, 1200 and 1100 rpm. Here each
+# upshift is at the lowest road speed, on a 0.1 km/h grid, that meets the limit in this vehicle's
+# gears (2nd 70.70, 3rd 45.40, 4th 32.43, 5th 25.24 rpm per km/h): speed = limit / (rpm per km/h),
+# rounded up. Downshifts 0.5 km/h lower, de-clutch points those of STD (the study's).
+schedules:
+  - name: STD              # R83 manual shift times applied to the automatic trace
+    strategy: r83
+  - name: A                # >= 1300 rpm after every upshift
+    strategy: speed_thresholds
+    upshift_kmh: [18.4, 28.7, 40.1, 51.5]
+  - name: B                # >= 1200 rpm
+    strategy: speed_thresholds
+    upshift_kmh: [17.0, 26.5, 37.1, 47.6]
+  - name: C                # >= 1100 rpm, the study's lowest limit
+    strategy: speed_thresholds
+    upshift_kmh: [15.6, 24.3, 34.0, 43.6]
+
+constraints:
+  min_post_upshift_rpm: 1100
+
+# The measured map the recordings came from: the vehicle plugin's own model.
+compare_models:
+  - label: measured map (lookup)
+
+search:
+  # The study's exhaustive search: upshift points in 50 rpm steps from 500 rpm below to 200 rpm above
+  # the baseline's observed first upshift speeds (the default centre), plus the exact optimum of a
+  # 0.1 km/h grid.
+  - strategy: grid
+    step_rpm: 50
+    below_rpm: 500
+    above_rpm: 200
+    fine_step_kmh: 0.1
+    chosen_name: OPT
+  - strategy: dp
+    min_dwell_s: 1.0
+
+outputs:
+  writers: [json, html]
