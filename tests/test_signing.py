@@ -118,7 +118,7 @@ def _self_signed(tmp_path: Path, *, not_before: dt.datetime, not_after: dt.datet
         x509.CertificateBuilder().subject_name(name).issuer_name(name)
         .public_key(key.public_key()).serial_number(x509.random_serial_number())
         .not_valid_before(not_before).not_valid_after(not_after)
-        .add_extension(x509.KeyUsage(digital_signature=digital_signature, content_commitment=True,
+        .add_extension(x509.KeyUsage(digital_signature=digital_signature, content_commitment=digital_signature,
                                      key_encipherment=not digital_signature, data_encipherment=False,
                                      key_agreement=False, key_cert_sign=False, crl_sign=False,
                                      encipher_only=False, decipher_only=False), critical=True)
@@ -205,11 +205,11 @@ def test_not_yet_valid_certificate_is_user_error(tmp_path):
         load_signer(key_file=key, cert_file=cert, passphrase="pw")
 
 
-def test_certificate_without_digital_signature_usage_is_user_error(tmp_path):
+def test_certificate_without_digital_signature_or_non_repudiation_usage_is_user_error(tmp_path):
     now = dt.datetime.now(dt.timezone.utc)
     key, cert = _self_signed(tmp_path, not_before=now - dt.timedelta(days=1),
                              not_after=now + dt.timedelta(days=30), digital_signature=False)
-    with pytest.raises(UserError, match="digitalSignature"):
+    with pytest.raises(UserError, match="neither digitalSignature nor nonRepudiation"):
         load_signer(key_file=key, cert_file=cert, passphrase="pw")
 
 

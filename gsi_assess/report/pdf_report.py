@@ -61,7 +61,7 @@ def render_and_sign(html: str, attachments, signer, signing, *, fixed_time, loca
 
 def write_pdf(result: AssessmentResult, staging: Path, context: dict) -> list[str]:
     """Write the signed report.pdf, signed with the authority's key (``context["signer"]``)."""
-    from ..signing.pdf import build_manifest
+    from ..signing.manifest import build_manifest
     from .html_report import render_html
 
     plan = context["plan"]

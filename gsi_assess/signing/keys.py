@@ -489,17 +489,46 @@ def _check_key_type(private_key, source: str) -> None:
                         hint="PAdES signatures here use RSA or EC (ECDSA) keys")
 
 
-def _check_signing_certificate(cert: x509.Certificate, source: str) -> None:
-    subject = cert.subject.rfc4514_string()
+DOCUMENT_SIGNING_EKUS = {
+    "1.3.6.1.5.5.7.3.36": "documentSigning (RFC 9336)",
+    "1.3.6.1.5.5.7.3.4": "emailProtection (S/MIME, what most personal signing certificates carry)",
+    "1.2.840.113583.1.1.5": "Adobe Authentic Documents Trust",
+    "1.3.6.1.4.1.311.10.3.12": "Microsoft document signing",
+    "2.5.29.37.0": "anyExtendedKeyUsage",
+}
+"""Extended key usages that allow signing documents. A certificate without the extension is not
+restricted (RFC 5280, 4.2.1.12) and is accepted; one whose extension lists none of these (a TLS server
+certificate: serverAuth only) is refused, at signing and at verification."""
+
+
+def document_signing_problem(cert: x509.Certificate) -> str | None:
+    """Why ``cert`` may not sign documents, or None: key usage digitalSignature or nonRepudiation
+    (contentCommitment) required; an extended key usage, if present, must include one of
+    :data:`DOCUMENT_SIGNING_EKUS`."""
     try:
         ku = cert.extensions.get_extension_for_class(x509.KeyUsage).value
     except x509.ExtensionNotFound:
-        raise UserError(f"the certificate {subject} has no key usage extension", file=source,
-                        hint="a signing certificate must state the digitalSignature key usage"
-                        ) from None
-    if not ku.digital_signature:
-        raise UserError(f"the certificate {subject} does not allow digital signatures "
-                        "(key usage lacks digitalSignature)", file=source,
+        return "it has no key usage extension (digitalSignature or nonRepudiation is required)"
+    if not (ku.digital_signature or ku.content_commitment):
+        return "its key usage allows neither digitalSignature nor nonRepudiation"
+    try:
+        eku = cert.extensions.get_extension_for_class(x509.ExtendedKeyUsage).value
+    except x509.ExtensionNotFound:
+        return None
+    listed = [oid.dotted_string for oid in eku]
+    if not any(oid in DOCUMENT_SIGNING_EKUS for oid in listed):
+        names = ", ".join(getattr(oid, "_name", oid.dotted_string) for oid in eku)
+        return (f"its extended key usage ({names}) does not allow signing documents (needs one of "
+                "documentSigning, emailProtection, Adobe Authentic Documents Trust, Microsoft document "
+                "signing or anyExtendedKeyUsage)")
+    return None
+
+
+def _check_signing_certificate(cert: x509.Certificate, source: str) -> None:
+    subject = cert.subject.rfc4514_string()
+    problem = document_signing_problem(cert)
+    if problem is not None:
+        raise UserError(f"the certificate {subject} may not sign documents: {problem}", file=source,
                         hint="use a certificate issued for signing documents")
     try:
         bc = cert.extensions.get_extension_for_class(x509.BasicConstraints).value

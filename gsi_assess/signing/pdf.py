@@ -25,14 +25,14 @@ import datetime as dt
 import hashlib
 import html as html_lib
 import io
-import json
 import logging
-import re
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from typing import TYPE_CHECKING
 
 from gsi_assess.errors import UserError
+
+from .manifest import MANIFEST_NAME, build_manifest, manifest_json
 
 if TYPE_CHECKING:
     from .keys import ReportSigner
@@ -41,21 +41,10 @@ __all__ = [
     "DEFAULT_FIELD_NAME",
     "DEFAULT_SIGNATURE_BOX",
     "DEFAULT_STAMP_TEXT",
-    "MANIFEST_FORMAT",
-    "MANIFEST_NAME",
     "PdfRenderError",
-    "build_manifest",
-    "check_attachment_name",
-    "manifest_json",
     "render_pdf",
     "sign_pdf",
 ]
-
-MANIFEST_NAME = "gsi-assess-manifest.json"
-"""Name of the embedded attachment manifest."""
-
-MANIFEST_FORMAT = "gsi-assess-attachment-manifest"
-MANIFEST_VERSION = 1
 
 DEFAULT_FIELD_NAME = "GsiAssessSignature"
 
@@ -77,76 +66,10 @@ For a test certificate a red "TEST KEY" line is always added."""
 
 _TEST_KEY_LINE = "TEST KEY \u2014 not valid for real approvals"
 
-_SAFE_NAME = re.compile(r"^[^\x00-\x1f\x7f\\:*?\"<>|]+$")
 
 
 class PdfRenderError(RuntimeError):
     """WeasyPrint could not render the report faithfully (missing image, stylesheet, ...)."""
-
-
-# --------------------------------------------------------------------------
-# Attachments and their manifest
-# --------------------------------------------------------------------------
-
-
-def check_attachment_name(name: str) -> str | None:
-    """Why ``name`` is not acceptable as an attachment name, or ``None`` if it is.
-
-    Names are relative POSIX paths (``dossier.yaml``, ``inputs/run1.csv``):
-    no absolute paths, no ``..`` or empty segments, no backslashes, colons,
-    control or shell-glob characters.
-    """
-    if not isinstance(name, str) or not name:
-        return "attachment names must be non-empty strings"
-    if not _SAFE_NAME.match(name):
-        return f"attachment name {name!r} contains characters that are not allowed"
-    if name.startswith("/") or any(part in ("", ".", "..") for part in name.split("/")):
-        return f"attachment name {name!r} must be a relative path without '.', '..' or empty parts"
-    return None
-
-
-def build_manifest(attachments: Sequence[tuple[str, bytes, str]]) -> dict:
-    """The attachment manifest for ``(name, data, description)`` triples.
-
-    The same dictionary is embedded as :data:`MANIFEST_NAME`; the report's annex
-    can render its hash table from it, so that the annex and the manifest
-    cannot disagree.  Entries keep the given order.
-    """
-    entries = []
-    seen: set[str] = set()
-    for item in attachments:
-        try:
-            name, data, description = item
-        except (TypeError, ValueError):
-            raise TypeError("each attachment must be a (name, data, description) tuple") from None
-        problem = check_attachment_name(name)
-        if problem:
-            raise ValueError(problem)
-        if name == MANIFEST_NAME:
-            raise ValueError(f"{MANIFEST_NAME!r} is reserved for the attachment manifest")
-        if name in seen:
-            raise ValueError(f"attachment name {name!r} is used twice")
-        seen.add(name)
-        if not isinstance(data, (bytes, bytearray, memoryview)):
-            raise TypeError(f"attachment {name!r}: data must be bytes, not {type(data).__name__}")
-        data = bytes(data)
-        entries.append({
-            "name": name,
-            "size": len(data),
-            "sha256": hashlib.sha256(data).hexdigest(),
-            "description": description or "",
-        })
-    return {
-        "format": MANIFEST_FORMAT,
-        "version": MANIFEST_VERSION,
-        "hash_algorithm": "sha256",
-        "attachments": entries,
-    }
-
-
-def manifest_json(manifest: dict) -> bytes:
-    """Canonical bytes of a manifest (sorted keys, 2-space indent, UTF-8, final newline)."""
-    return (json.dumps(manifest, indent=2, sort_keys=True, ensure_ascii=False) + "\n").encode()
 
 
 # --------------------------------------------------------------------------

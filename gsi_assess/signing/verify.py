@@ -15,6 +15,22 @@
 * every embedded attachment is listed in the embedded manifest
   (``gsi-assess-manifest.json``) with the same size and SHA-256, and nothing
   is embedded that the manifest does not list.
+* the CMS container is exactly what gsi-assess writes: one signer info, no
+  unsigned attributes, no CRLs, a certificate set that is exactly the signer's
+  certificate and its issuers up to (not including) a root, canonical DER
+  (re-encoding gives the same bytes), written in upper-case hex; these parts
+  are not covered by the signature value, so a validator that ignores them
+  would accept them altered;
+* the signer's certificate may sign documents: key usage digitalSignature or
+  nonRepudiation, and an extended key usage, where it has one, that allows
+  signing documents (:data:`~gsi_assess.signing.keys.DOCUMENT_SIGNING_EKUS`;
+  a TLS server certificate is refused).  pyHanko's key-usage settings are set
+  to the same policy.
+
+Not checked (stated in every report's notes and in the README): revocation
+(offline: no CRL or OCSP is fetched), and the signing time, which is the
+signer's claim (PAdES B-B has no trusted timestamp); certificates are checked
+for validity *now*, so an expired signer fails with that diagnosis.
 
 Every failed condition adds one plain-language line to
 :attr:`VerificationReport.problems`.
@@ -25,7 +41,6 @@ from __future__ import annotations
 import datetime as dt
 import hashlib
 import io
-import json
 import os
 import re
 from collections.abc import Sequence
@@ -34,7 +49,7 @@ from pathlib import Path
 
 from gsi_assess.errors import UserError
 
-from .pdf import MANIFEST_FORMAT, MANIFEST_NAME, MANIFEST_VERSION, check_attachment_name
+from .manifest import MANIFEST_NAME, check_attachment_name, parse_manifest
 
 __all__ = [
     "AttachmentCheck",
@@ -46,7 +61,6 @@ __all__ = [
 
 _PADES_SUBFILTER = "/ETSI.CAdES.detached"
 _HEX = re.compile(rb"^[0-9A-Fa-f]*$")
-_SHA256_HEX = re.compile(r"^[0-9a-f]{64}$")
 
 
 @dataclass
@@ -249,6 +263,7 @@ def _check_signature(reader, sig, data: bytes, trust_anchors, rep: VerificationR
                         f"expected {_PADES_SUBFILTER})")
 
     # Signer identity, even if validation fails below.
+    cert = None
     try:
         cert = pyca_x509.load_der_x509_certificate(sig.signer_cert.dump())
         rep.signer_subject = cert.subject.rfc4514_string()
@@ -269,8 +284,16 @@ def _check_signature(reader, sig, data: bytes, trust_anchors, rep: VerificationR
 
     anchors = list(trust_anchors or [])
     vc = ValidationContext(trust_roots=anchors, allow_fetching=False, revocation_mode="soft-fail")
-    kuc = KeyUsageConstraints(key_usage={"digital_signature", "non_repudiation"},
-                              match_all_key_usages=False)
+    from .keys import DOCUMENT_SIGNING_EKUS, document_signing_problem
+
+    # pyHanko's own key-usage policy, set to ours: digitalSignature or nonRepudiation, and an extended key
+    # usage (where the certificate has one) that allows signing documents.
+    kuc = KeyUsageConstraints(key_usage={"digital_signature", "non_repudiation"}, match_all_key_usages=False,
+                              extd_key_usage={_asn1_purpose(oid) for oid in DOCUMENT_SIGNING_EKUS},
+                              explicit_extd_key_usage_required=False)
+    usage_problem = document_signing_problem(cert) if cert is not None else None
+    if usage_problem is not None:
+        problems.append(f"the signer's certificate may not sign documents: {usage_problem}")
     try:
         with quiet_pyhanko():
             status = validate_pdf_signature(sig, vc, key_usage_settings=kuc)
@@ -298,11 +321,13 @@ def _check_signature(reader, sig, data: bytes, trust_anchors, rep: VerificationR
         elif not status.trusted:
             why = status.trust_problem_indic
             roots = "; ".join(_subject_of(a) for a in anchors)
+            reasons = _trust_reasons(sig, cert, anchors, rep.signing_time)
+            if usage_problem is not None and not reasons:
+                reasons = ["pyHanko's key-usage policy refused it for the reason above"]
             text = ("the signer's certificate does not chain to the trust root"
                     f"{'s' if len(anchors) > 1 else ''} ({roots})")
-            if rep.signer_issuer and any(_subject_of(a) == rep.signer_issuer for a in anchors):
-                text += (": the trust root has the name of the signer's issuer but a different "
-                         "key, so it is a different CA")
+            if reasons:
+                text += ": " + "; ".join(reasons)
             if why is not None:
                 text += f" [{why.name}]"
             problems.append(text)
@@ -323,6 +348,52 @@ def _check_signature(reader, sig, data: bytes, trust_anchors, rep: VerificationR
     rep.notes.append("the signing time is the signer's claim, not a trusted timestamp")
     if rep.test_key:
         rep.notes.append("signed with gsi-assess TEST key material: not an approval by anybody")
+
+
+def _asn1_purpose(dotted: str) -> str:
+    """The name asn1crypto (and so pyHanko) gives an extended key usage, or its dotted OID."""
+    from asn1crypto import x509 as asn1_x509
+
+    return asn1_x509.KeyPurposeId._map.get(dotted, dotted)
+
+
+def _trust_reasons(sig, cert, anchors, claimed: dt.datetime | None) -> list[str]:
+    """Why a signer whose signature is sound is not trusted: validity periods first, then the issuer."""
+    from cryptography import x509 as pyca_x509
+
+    if cert is None:
+        return []
+    now = dt.datetime.now(dt.timezone.utc)
+    reasons = []
+    chain = [cert]
+    try:
+        chain += [pyca_x509.load_der_x509_certificate(c.dump()) for c in sig.signed_data["certificates"]
+                  if c.name == "certificate" and c.chosen.dump() != sig.signer_cert.dump()]
+    except Exception:  # noqa: BLE001 - a damaged set is reported by the structure check
+        pass
+    for c in chain:
+        who = "the signer's certificate" if c is cert else f"the chain certificate {c.subject.rfc4514_string()}"
+        start, end = c.not_valid_before_utc, c.not_valid_after_utc
+        if now > end:
+            reasons.append(f"{who} expired on {end:%Y-%m-%d %H:%M:%S} UTC (verified now, "
+                           f"{now:%Y-%m-%d}; a B-B signature carries no trusted time that could show it was "
+                           "made while the certificate was valid)")
+        elif now < start:
+            reasons.append(f"{who} is not valid yet: valid from {start:%Y-%m-%d %H:%M:%S} UTC")
+        if claimed is not None and not (start <= claimed <= end):
+            reasons.append(f"{who} was not valid at the claimed signing time {claimed:%Y-%m-%d %H:%M:%S %Z}")
+    if reasons:
+        return reasons
+    issuer = chain[-1]
+    same_name = [a for a in anchors if _subject_of(a) == issuer.issuer.rfc4514_string()]
+    for anchor in same_name:
+        try:
+            issuer.verify_directly_issued_by(pyca_x509.load_der_x509_certificate(anchor.dump()))
+        except Exception:  # noqa: BLE001 - the anchor's key did not sign it
+            reasons.append("the trust root has the name of the signer's issuer but a different key, so it is "
+                           "a different CA")
+            break
+    return reasons
 
 
 def _subject_of(asn1_cert) -> str:
@@ -387,6 +458,10 @@ def _check_byte_range(data: bytes, sig, problems: list[str]) -> bool:
         problems.append(f"{len(data) - end} byte(s) follow the signed range (from byte {end} on): "
                         "data was appended after signing")
         ok = False
+    if re.search(rb"[a-f]", gap[1:-1]):
+        problems.append("the signature value is written in lower-case hex; gsi-assess writes upper case, so "
+                        "the unsigned /Contents string was rewritten")
+        ok = False
     raw = bytes.fromhex(gap[1:-1].decode("ascii"))
     used = _der_total_length(raw)
     if used is None or used > len(raw):
@@ -433,13 +508,56 @@ def _check_cms_structure(der: bytes, problems: list[str]) -> bool:
             problems_here.append(f"SignedData version {sd['version'].native}")
         if [a.dump() for a in sd["digest_algorithms"]] != [si["digest_algorithm"].dump()]:
             problems_here.append("digest algorithm list differs from the signer's digest algorithm")
+        if si["unsigned_attrs"].native:
+            names = ", ".join(str(a["type"].native) for a in si["unsigned_attrs"])
+            problems_here.append(f"it carries unsigned attributes ({names}), which gsi-assess never writes")
+        if sd["crls"].native:
+            problems_here.append("it carries revocation data (crls), which gsi-assess never writes")
+        problems_here += _certificate_set_problems(sd, si)
+        if info.dump(force=True) != der:
+            problems_here.append("it is not in canonical DER encoding (re-encoding it gives other bytes)")
         if problems_here:
-            problems.append("the signature container is inconsistent: " + "; ".join(problems_here))
+            problems.append("the signature container is not what gsi-assess writes: " + "; ".join(problems_here))
             return False
     except Exception as exc:
         problems.append(f"the signature container is malformed ({_short(exc)})")
         return False
     return True
+
+
+def _certificate_set_problems(sd, si) -> list[str]:
+    """The CMS certificate set must be exactly the signer's certificate and its issuers up to (not
+    including) a root, each once: what gsi-assess embeds. Anything else is unsigned and alterable."""
+    entries = list(sd["certificates"] or [])
+    if any(c.name != "certificate" for c in entries):
+        return ["its certificate set holds something other than X.509 certificates"]
+    certs = [c.chosen for c in entries]
+    dumps = [c.dump() for c in certs]
+    if len(set(dumps)) != len(dumps):
+        return ["its certificate set holds a certificate twice"]
+    sid = si["sid"]
+    if sid.name == "issuer_and_serial_number":
+        leaf = [c for c in certs if c.issuer == sid.chosen["issuer"] and c.serial_number == sid.chosen["serial_number"].native]
+    else:
+        leaf = [c for c in certs if c.key_identifier == sid.chosen.native]
+    if len(leaf) != 1:
+        return ["its certificate set does not hold the signer's certificate exactly once"]
+    chain, current = [leaf[0]], leaf[0]
+    while current.issuer != current.subject:
+        issuers = [c for c in certs if c.subject == current.issuer and c not in chain]
+        if not issuers:
+            break
+        current = issuers[0]
+        chain.append(current)
+    problems = []
+    if current.issuer == current.subject and len(chain) > 1:
+        problems.append("its certificate set holds a root certificate (gsi-assess embeds none: the verifier "
+                        "brings its own)")
+    foreign = [c for c in certs if c not in chain]
+    if foreign:
+        problems.append(f"its certificate set holds {len(foreign)} certificate(s) outside the signer's chain ("
+                        + "; ".join(c.subject.human_friendly for c in foreign) + ")")
+    return problems
 
 
 # --------------------------------------------------------------------------
@@ -508,27 +626,6 @@ def _collect_embedded(reader) -> list[_Embedded]:
     return found
 
 
-def _parse_manifest(data: bytes) -> tuple[list[dict] | None, str | None]:
-    try:
-        doc = json.loads(data.decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        return None, f"the attachment manifest is not valid JSON ({exc})"
-    if not isinstance(doc, dict) or doc.get("format") != MANIFEST_FORMAT:
-        return None, "the attachment manifest has an unknown format"
-    if doc.get("version") != MANIFEST_VERSION or doc.get("hash_algorithm") != "sha256":
-        return None, (f"unsupported attachment manifest version {doc.get('version')!r} "
-                      f"/ hash {doc.get('hash_algorithm')!r}")
-    entries = doc.get("attachments")
-    if not isinstance(entries, list):
-        return None, "the attachment manifest has no attachment list"
-    for e in entries:
-        if not (isinstance(e, dict) and isinstance(e.get("name"), str)
-                and isinstance(e.get("size"), int) and isinstance(e.get("sha256"), str)
-                and _SHA256_HEX.match(e["sha256"])):
-            return None, f"malformed attachment manifest entry {e!r}"
-    return entries, None
-
-
 def _check_attachments(reader, rep: VerificationReport) -> None:
     problems = rep.problems
     embedded = _collect_embedded(reader)
@@ -559,7 +656,7 @@ def _check_attachments(reader, rep: VerificationReport) -> None:
     elif manifests[0].data is None:
         problems.append(f"the attachment manifest cannot be read ({manifests[0].error})")
     else:
-        entries, why = _parse_manifest(manifests[0].data)
+        entries, why = parse_manifest(manifests[0].data)
         if why:
             problems.append(why)
     if entries is None:
