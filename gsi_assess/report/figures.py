@@ -178,16 +178,24 @@ def gear_figure(traces: dict, window_s: tuple[float, float]) -> str:
     return to_svg(fig)
 
 
-def engine_speed_figure(traces: dict, window_s: tuple[float, float]) -> str:
-    """Engine speed of every schedule over a time window (the study's Figure 9)."""
+def engine_speed_figure(traces: dict, window_s: tuple[float, float], idle_rpm: float | None = None) -> str:
+    """Engine speed of every schedule over a time window (the study's Figure 9), as the simulation runs it.
+
+    Under traction the trace already holds the slipping clutch's minimum drive speed. Coasting in
+    gear at a road speed that would turn the engine below ``idle_rpm``, a driver has the clutch
+    open and the engine idles (the simulation counts idle fuel there): it is drawn at idle, so
+    that no line shows an engine turning below its idle speed.
+    """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.2, 2.8))
     margins(fig)
     for k, (name, tr) in enumerate(traces.items()):
         t = tr["time_s"]
         mask = (t >= window_s[0]) & (t < window_s[1])
-        ax.plot(*display_trace(t[mask], rad_s_to_rpm(tr["engine_speed_rad_s"][mask])), linewidth=1.0, label=name,
-                **STYLES[k % len(STYLES)])
+        rpm = rad_s_to_rpm(tr["engine_speed_rad_s"][mask])
+        if idle_rpm is not None:
+            rpm = np.maximum(rpm, idle_rpm)
+        ax.plot(*display_trace(t[mask], rpm), linewidth=1.0, label=name, **STYLES[k % len(STYLES)])
     ax.set_xlabel("time [s]")
     ax.set_ylabel("engine speed [rpm]")
     ax.legend(ncol=len(traces), fontsize=8, loc="upper left")
@@ -228,13 +236,24 @@ def pareto_figure(searches: list, schedules: dict) -> str:
             ax.plot([p.fuel_g["total"] for p in search.pareto], [p.mean_reserve_Nm for p in search.pareto],
                     linestyle=line, marker=marker, markersize=2.5, linewidth=0.8, color=colour,
                     label=f"Pareto front ({search.strategy})", rasterized=True)
+    flagged = False
     for k, (name, s) in enumerate(schedules.items()):
         if s.torque_reserve.mean_Nm is None:
             continue
-        ax.plot(s.fuel_g["total"], s.torque_reserve.mean_Nm, marker="s" if s.origin == "search" else "D",
-                markersize=6, markerfacecolor="white", markeredgecolor="black", linestyle="none")
-        ax.annotate(name, (s.fuel_g["total"], s.torque_reserve.mean_Nm), textcoords="offset points",
-                    xytext=(5, 4), fontsize=8)
+        # A schedule that misses the constraints (infeasible samples, too low a post-upshift speed) is
+        # drawn in red with a cross, and named so in the legend: it is not a candidate.
+        fails = not s.meets_constraints
+        ax.plot(s.fuel_g["total"], s.torque_reserve.mean_Nm, marker="X" if fails else ("s" if s.origin == "search" else "D"),
+                markersize=7 if fails else 6, markerfacecolor="#c0392b" if fails else "white",
+                markeredgecolor="#c0392b" if fails else "black", linestyle="none", zorder=5,
+                label="misses the constraints" if fails and not flagged else None)
+        flagged = flagged or fails
+        # Labels sit below and right of their marker: every assessed schedule lies on or below the front
+        # (which rises to the right), so that side is clear of it and of the marker.
+        ax.annotate(name + (" (misses constraints)" if fails else ""), (s.fuel_g["total"], s.torque_reserve.mean_Nm),
+                    textcoords="offset points", xytext=(6, -6), ha="left", va="top", fontsize=8,
+                    color="#c0392b" if fails else "black", zorder=6)
+    ax.margins(x=0.05, y=0.14)  # room below the lowest marker for its label
     ax.set_xlabel("fuel over the cycle [g]")
     ax.set_ylabel("mean torque reserve under traction [N·m]")
     ax.legend(fontsize=8, loc="lower right")

@@ -14,6 +14,7 @@ from ..errors import clean_text
 from ..resources import data_dir
 from ..results import AssessmentResult
 from . import figures
+from ..units import rad_s_to_rpm
 from .figures import svg_img
 
 REPORT_FILE = "report.html"
@@ -75,7 +76,8 @@ def figure_set(result: AssessmentResult, artefacts: dict, plan) -> dict[str, dic
             "bsfc": svg_img(figures.bsfc_figure(plan.model, plan.vehicle, compare), "engine operating points"),
             "cycle": svg_img(figures.cycle_figure(cycle), "speed trace"),
             "gears": svg_img(figures.gear_figure(art["traces"], window), "gears per schedule"),
-            "engine_speed": svg_img(figures.engine_speed_figure(art["traces"], window), "engine speed per schedule"),
+            "engine_speed": svg_img(figures.engine_speed_figure(art["traces"], window, rad_s_to_rpm(plan.vehicle.idle_speed_rad_s)),
+                                    "engine speed per schedule"),
             "fuel": svg_img(figures.fuel_bar_figure(cycle_result.schedules, cycle.phases), "fuel per phase"),
             "window": window,
         }

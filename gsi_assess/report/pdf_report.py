@@ -38,7 +38,7 @@ def attachments_for(result: AssessmentResult, plan) -> list[tuple[str, bytes, st
         name = attachment_name(given, path, loaded.base_dir)
         if name not in seen:
             seen.add(name)
-            items.append((name, path.read_bytes(), f"input: {role}"))
+            items.append((name, path.read_bytes(), f"input {given}, named by {role}"))
     items.append((RESULTS_FILE, results_json(result).encode("utf-8"), "results of this assessment"))
     for name, data, _ in items:
         refuse_key_material(name, data, file=str(loaded.path))
