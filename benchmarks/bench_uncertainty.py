@@ -7,9 +7,13 @@ Usage: ``python benchmarks/bench_uncertainty.py [--repeat 7] [--replicates 200 1
   times, the uncertainty step alone (replicates drawn and refitted, cross-validation, every
   schedule of every cycle evaluated under every replicate, intervals and budgets built) for each
   ``--replicates``. Median, min and max [s].
+* ``drivers`` lines: the driver-response Monte Carlo on the example's NEDC (advice C, fallback STD, the
+  default driver model) for 1 000, 10 000 and 100 000 drivers, and the whole driver-response step as the
+  pipeline runs it (2 000 drivers plus an 11-point compliance curve of 500 drivers each, and the mean's
+  interval). Median, min and max [s], and drivers per second.
 * ``example`` lines (``--example``): the whole example run (``gsi-assess examples/berlingo/dossier.yaml``,
-  every writer, signed PDF) as a fresh process, with the intervals on and switched off
-  (``uncertainty: {enabled: false}`` in a copy), interleaved; with ``--compare PATH`` also the code
+  every writer, signed PDF) as a fresh process, with the intervals and the driver response on, and both
+  switched off (``enabled: false`` in a copy: the run as it was before them), interleaved; with ``--compare PATH`` also the code
   tree at PATH (e.g. a checkout of main before the intervals), run with ``PYTHONPATH=PATH``.
   Median, min and max wall and CPU time [s].
 
@@ -69,6 +73,46 @@ def bench_step(repeat: int, replicates: list[int]) -> None:
               "seconds": stats(times[r])})
 
 
+def bench_drivers(repeat: int) -> None:
+    sys.path.insert(0, str(REPO))
+    import numpy as np
+
+    from gsi_assess.driver.assess import DriverSimulation, assess_driver_response
+    from gsi_assess.driver.situation import advice_situation
+    from gsi_assess.dossier import load_dossier
+    from gsi_assess.pipeline import compute, resolve
+    from gsi_assess.plugins import build_registry
+    from gsi_assess.uncertainty.assess import assess_uncertainty
+
+    plan = resolve(load_dossier(EXAMPLE), build_registry())
+    result, artefacts = compute(plan)
+    art = artefacts["nedc_automatic"]
+    fields, seq = art["fields"], art["sequences"]
+    situation = advice_situation(np.arange(fields.intervals) * fields.dt_s, fields.dt_s, fields.speed_m_s,
+                                 seq["C"], seq["STD"])
+    sim = DriverSimulation(fields, situation)
+    counts = (1000, 10000, 100000)
+    times: dict[int, list[float]] = {n: [] for n in counts}
+    step: list[float] = []
+    _, mu = assess_uncertainty(plan, result.cycles, artefacts)
+    for _ in range(repeat):
+        for n in counts:
+            start = time.perf_counter()
+            sim.run(plan.driver_model, np.random.default_rng(1), n, "driver_response")
+            times[n].append(time.perf_counter() - start)
+        start = time.perf_counter()
+        assess_driver_response(plan, result.cycles, artefacts, result.gsi_schedule, mu)
+        step.append(time.perf_counter() - start)
+    for n in counts:
+        emit({"bench": "driver_monte_carlo", "cycle": "nedc_automatic", "intervals": fields.intervals,
+              "advice_segments": situation.segments, "drivers": n, "seconds": stats(times[n]),
+              "drivers_per_second": round(n / stats(times[n])["median"])})
+    emit({"bench": "driver_response_step", "dossier": "examples/berlingo/dossier.yaml",
+          "drivers": plan.loaded.dossier.driver_response.drivers,
+          "curve": [plan.loaded.dossier.driver_response.curve_points, plan.loaded.dossier.driver_response.curve_drivers],
+          "seconds": stats(step)})
+
+
 def _run(argv, env, cwd) -> tuple[float, float]:
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
@@ -86,8 +130,9 @@ def bench_example(repeat: int, compare: str | None) -> None:
         off = work / "berlingo" / "dossier-off.yaml"
         d = yaml.safe_load(on.read_text())
         d["uncertainty"] = {"enabled": False}
+        d["driver_response"] = {"enabled": False}
         off.write_text(yaml.safe_dump(d, sort_keys=False))
-        variants = {"intervals on": (on, None), "intervals off": (off, None)}
+        variants = {"intervals and drivers on": (on, None), "both off": (off, None)}
         if compare:
             variants["compare tree"] = (on, compare)
         exe = [sys.executable, "-m", "gsi_assess"]
@@ -114,6 +159,7 @@ def main(argv=None) -> int:
     ap.add_argument("--compare", help="code tree to compare the example run with (PYTHONPATH)")
     args = ap.parse_args(argv)
     bench_step(args.repeat, args.replicates)
+    bench_drivers(args.repeat)
     if args.example:
         bench_example(args.repeat, args.compare)
     return 0

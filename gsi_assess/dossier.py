@@ -23,6 +23,7 @@ import numpy as np
 from pydantic import ConfigDict, Discriminator, Field, Tag, field_validator, model_validator
 
 from . import limits as _limits
+from .driver.settings import DriverResponseSection
 from .errors import UserError
 from .inputfiles import confine
 from .params import Date, Name, NotBool, ParamsModel
@@ -423,6 +424,10 @@ class Dossier(Strict):
     outputs: Outputs = Field(default_factory=Outputs, description="What to write.")
     uncertainty: UncertaintySection = Field(default_factory=UncertaintySection,
                                             description="Intervals on the modelled results (on by default).")
+    driver_response: DriverResponseSection = Field(default_factory=DriverResponseSection,
+                                                   description="Simulated drivers who follow the indicator's "
+                                                               "advice or not: the real-world saving (on by "
+                                                               "default).")
 
     @field_validator("schedules", mode="before")
     @classmethod

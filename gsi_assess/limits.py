@@ -72,6 +72,10 @@ class Limits:
                             "dwell steps (4 bytes each).")
     search_evaluations: int = _limit(2_000_000, "schedules", "Schedules a genetic or GSI-logic search simulates "
                                      "over its cycle (population × generations, or the parameter combinations).")
+    replicates: int = _limit(100_000, "replicates", "Calibration replicates of the intervals on modelled "
+                             "results (200 take a tenth of a second; time grows in proportion).")
+    drivers: int = _limit(200_000, "drivers", "Simulated drivers per cycle, and per point of the compliance curve "
+                          "(100 000 take about a third of a second on the NEDC).")
     evaluation_samples: int = _limit(2_000_000_000, "schedule × intervals", "Schedules a search evaluates × "
                                      "intervals of its cycle (a genetic search's evaluations, a grid's "
                                      "neighbouring-threshold reserve tables).")

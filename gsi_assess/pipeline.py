@@ -21,6 +21,7 @@ import numpy as np
 
 from . import __version__
 from .context import RunContext
+from .driver.assess import assess_driver_response, resolve_driver_model
 from .dossier import LoadedDossier, VehicleSection, _loc, load_dossier
 from .errors import UserError
 from .workload import Workload, estimate_work
@@ -91,6 +92,8 @@ class Plan:
     """Recorded trips read while resolving (index → (cycle, repairs)), so a run reads each once."""
     comparisons: list = field(default_factory=list)
     """(label, backend name, model) of the dossier's comparison models."""
+    driver_model: Any = None
+    """The dossier's driver model, built (None when switched off)."""
 
 
 @dataclass
@@ -240,6 +243,7 @@ def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> P
                             field="measurements", hint="add the NEDC (nedc_automatic) to cycles")
         plan.measurements_cycle = nedc_like[0]
 
+    plan.driver_model = resolve_driver_model(plan)
     for i, name in enumerate(d.outputs.writers):
         plan.writers.append((name, registry.entry("report_writer", name, field=f"outputs.writers[{i}]", file=file)))
     plan.priced.append(("uncertainty", d.uncertainty, None))
@@ -478,7 +482,7 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
     else:
         traces_bound = None
     artefacts = {"cycle": cycle, "fields": fields, "traces": traces, "dp_trace": traces_bound,
-                 "sequences": {n: sequences[n].gear for n in names}}
+                 "sequences": {n: sequences[n].gear for n in names}, "baseline_sequence": prepared.baseline}
     return cycle_result, artefacts
 
 
@@ -629,7 +633,9 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
     from .uncertainty.assess import assess_uncertainty  # scipy.stats: only a run that computes intervals
 
     with progress.step("uncertainty"):
-        uncertainty, _ = assess_uncertainty(plan, cycles, artefacts)
+        uncertainty, model_uncertainty = assess_uncertainty(plan, cycles, artefacts)
+    with progress.step("driver response"):
+        driver_response = assess_driver_response(plan, cycles, artefacts, gsi, model_uncertainty)
     comparisons = []
     if plan.comparisons:
         from .model_comparison import compare_models
@@ -686,6 +692,7 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         measurements_cycle=plan.measurements_cycle if measured is not None else None,
         validation=validation,
         uncertainty=uncertainty,
+        driver_response=driver_response,
         plugins=used,
         environment=_environment(),
         validity=_validity_summary(plan, cycles),

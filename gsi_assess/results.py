@@ -13,6 +13,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from .search.gsi_search import GsiSearchResult
 from .search.outcome import DpBoundResult, GeneticSearchResult, GridSearchResult
+from .driver.outcome import DriverResponseResult
 from .uncertainty.outcome import ScheduleUncertainty, UncertaintySummary
 
 FORMAT_NAME = "gsi-assess-results"
@@ -252,6 +253,14 @@ class CycleVerdict(Out):
     saving_interval_pct: list[float] | None = Field(None, description="Interval of the modelled saving [%] (low, "
                                                                       "high) from the uncertainty analysis; None "
                                                                       "where none was computed.")
+    model_demonstrated: bool | None = Field(None, description="The modelled saving's whole interval lies above the "
+                                                              "demonstration threshold (Verdict.demonstration_"
+                                                              "threshold_pct): the model demonstrates a saving. "
+                                                              "False where it does not or there is no interval; "
+                                                              "None without a judged schedule.")
+    real_world_saving_pct: float | None = Field(None, description="Mean real-world saving of the simulated drivers "
+                                                                  "(driver_response) [%]; None where not "
+                                                                  "simulated.")
     references: list[ReferenceSaving] = Field(default_factory=list, description="The saving against the other "
                                                                                 "reading of the baseline (R83 "
                                                                                 "times and speeds), each labelled.")
@@ -305,6 +314,9 @@ class Verdict(Out):
                                                                               "tests, per phase.")
     outside_domain_limit_pct: float = Field(description="The dossier's limit on fuel outside the validity domain "
                                                         "[%].")
+    demonstration_threshold_pct: float = Field(0.0, description="Saving [%] a modelled saving's whole interval "
+                                                                "must exceed to count as demonstrated by the model "
+                                                                "(uncertainty.demonstration_threshold_pct).")
     warnings: list[str] = Field(default_factory=list, description="Codes of the warnings (results.json warnings).")
     caveats: list[str] = Field(default_factory=list, description="Every caveat, one sentence each: baselines "
                                                                  "that fail their limits, the judged schedule's, "
@@ -364,6 +376,8 @@ class AssessmentResult(Out):
                                                       "trendline measured = a·simulated + b, corrected predictions.")
     uncertainty: UncertaintySummary | None = Field(None, description="What the intervals on modelled results "
                                                                      "cover and how they were computed.")
+    driver_response: DriverResponseResult | None = Field(None, description="What simulated real drivers get from "
+                                                                         "the indicator's advice.")
     plugins: list[PluginUse] = Field(description="Plugins that supplied what this assessment used.")
     environment: dict[str, str] = Field(description="Versions of Python and the main dependencies.")
     validity: ValiditySummary | None = Field(None, description="The model's validity domain and the largest share "

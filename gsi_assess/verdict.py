@@ -212,6 +212,12 @@ def _cycle_verdict(plan, prepared, key, c, judged_name) -> CycleVerdict:
         total = judged.uncertainty.saving_pct.get("total")
         if total is not None:
             interval = [total.low, total.high]
+    threshold = plan.loaded.dossier.uncertainty.demonstration_threshold_pct
+    demonstrated = None if judged is None else (interval is not None and interval[0] > threshold)
+    drivers = getattr(result, "driver_response", None)
+    real_world = None
+    if judged is not None and drivers is not None and key in drivers.cycles:
+        real_world = drivers.cycles[key].saving_pct["total"].mean
     return CycleVerdict(
         cycle=key, baseline=status, schedule=judged_name if judged is not None else None,
         schedule_feasible=None if judged is None else judged.feasible,
@@ -221,7 +227,8 @@ def _cycle_verdict(plan, prepared, key, c, judged_name) -> CycleVerdict:
         saving_pct=None if judged is None else judged.saving_pct["total"],
         saving_by_phase_pct={} if judged is None else {p.name: judged.saving_pct[p.name] for p in c.phases},
         co2_saving_g_km=None if judged is None else judged.co2_saving_g_km["total"],
-        saving_interval_pct=interval, references=references, outside_domain_fuel_pct=outside, caveats=caveats)
+        saving_interval_pct=interval, model_demonstrated=demonstrated, real_world_saving_pct=real_world,
+        references=references, outside_domain_fuel_pct=outside, caveats=caveats)
 
 
 # ------------------------------------------------------------------ measured tests and validation
@@ -321,10 +328,12 @@ def build_verdict(plan, result, prepared) -> Verdict:
     caveats += _validation_caveats(result, mv, judged)
     if result.validity is not None and result.validity.domain.get("kind") == "unknown":
         caveats.append("The model declares no validity domain: whether it is used inside its data is unknown.")
-    statement = _statement(result, cycles, judged, measured, d.statistics.confidence)
+    statement = _statement(result, cycles, judged, measured, d.statistics.confidence,
+                           d.uncertainty.demonstration_threshold_pct)
     return Verdict(schedule=judged, rule=result.gsi_schedule_rule, statement=statement, cycles=cycles,
                    measured=measured, model_validation=mv,
                    outside_domain_limit_pct=d.validity.outside_domain_limit_pct,
+                   demonstration_threshold_pct=d.uncertainty.demonstration_threshold_pct,
                    warnings=[w.code for w in result.warnings], caveats=caveats,
                    summary=_summary(cycles, judged, mv, d.constraints))
 
@@ -355,7 +364,21 @@ def _summary(cycles, judged, mv, constraints) -> list[str]:
     return out
 
 
-def _statement(result, cycles, judged, measured, confidence) -> str:
+def _interval_sentence(cv: CycleVerdict, threshold: float, result) -> str:
+    """Whether the model demonstrates the saving: only if its whole interval lies above the threshold."""
+    if cv.saving_interval_pct is None:
+        why = result.uncertainty.reason if result.uncertainty is not None and result.uncertainty.reason else \
+            "no interval was computed"
+        return f" The modelled saving carries no interval ({why}), so the model alone demonstrates no saving."
+    low, high = cv.saving_interval_pct
+    above = f"above {threshold:g} %" if threshold else "above zero"
+    if cv.model_demonstrated:
+        return f" Its whole interval lies {above}: the model demonstrates a saving."
+    return (f" Its interval reaches {low:.1f} %, not wholly {above}: the model does not demonstrate a saving on "
+            f"its own.")
+
+
+def _statement(result, cycles, judged, measured, confidence, threshold: float = 0.0) -> str:
     if not judged:
         return f"No schedule is judged: {result.gsi_schedule_rule}."
     first_key = next(iter(cycles))
@@ -371,7 +394,15 @@ def _statement(result, cycles, judged, measured, confidence) -> str:
         if first.saving_interval_pct:
             text += (f" (modelled interval {first.saving_interval_pct[0]:.1f} to {first.saving_interval_pct[1]:.1f} "
                      f"%)")
-        text += "."
+        text += "." + _interval_sentence(first, threshold, result)
+        drivers = getattr(result, "driver_response", None)
+        if drivers is not None and first_key in drivers.cycles:
+            dc = drivers.cycles[first_key]
+            s = dc.saving_pct["total"]
+            text += (f" Drivers who respond as assumed ({drivers.model}"
+                     + (f", compliance {drivers.compliance * 100:.0f} %" if drivers.compliance is not None else "")
+                     + f") get {s.mean:.1f} % on average against {dc.fallback} (5th–95th percentile of drivers "
+                     f"{s.p5:.1f} to {s.p95:.1f} %).")
     others = [f"{key} {_signed(cv.saving_pct)} % against {cv.baseline.name}" for key, cv in cycles.items()
               if key != first_key and cv.saving_pct is not None]
     if others:

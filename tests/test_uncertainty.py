@@ -226,6 +226,8 @@ def test_a_model_without_calibration_data_has_no_interval_and_says_why(tmp_path,
     assert r.model["backend"] == "quadratic"
     assert r.uncertainty.status == "not_available" and "nothing to propagate" in r.uncertainty.reason
     assert all(s.uncertainty is None for s in r.cycles["nedc_automatic"].schedules.values())
+    assert r.verdict.cycles["nedc_automatic"].model_demonstrated is False
+    assert "so the model alone demonstrates no saving" in r.verdict.statement
 
 
 @pytest.mark.parametrize("setting, words", [
@@ -243,3 +245,33 @@ def test_bad_uncertainty_settings_get_one_clear_message(example_copy, capsys, se
     assert code == 2 and len(lines) == 1 and "Traceback" not in err
     field = next(iter(setting))
     assert f"uncertainty.{field}" in lines[0] and words in lines[0]
+
+
+# ------------------------------------------------------------------ the verdict uses the interval
+def test_the_verdict_counts_a_saving_as_demonstrated_by_the_model_only_if_its_interval_excludes_zero(example_outcome):
+    r = example_outcome.result
+    cv = r.verdict.cycles["nedc_automatic"]
+    interval = r.cycles["nedc_automatic"].schedules["C"].uncertainty.saving_pct["total"]
+    assert cv.saving_interval_pct == [interval.low, interval.high]
+    assert interval.low > 0 and cv.model_demonstrated is True and r.verdict.demonstration_threshold_pct == 0.0
+    assert "Its whole interval lies above zero: the model demonstrates a saving." in r.verdict.statement
+    assert cv.real_world_saving_pct == r.driver_response.cycles["nedc_automatic"].saving_pct["total"].mean
+    assert "Drivers who respond as assumed (advice_follower, compliance 50 %)" in r.verdict.statement
+
+
+def test_a_threshold_above_the_intervals_low_end_is_not_demonstrated(example_copy, registry):
+    from gsi_assess.pipeline import run_assessment
+
+    d = yaml.safe_load(example_copy.read_text())
+    for section in ("search", "measurements"):
+        d.pop(section)
+    d["outputs"] = {"writers": ["json"]}
+    d["uncertainty"] = {"demonstration_threshold_pct": 3.6}
+    d["driver_response"] = {"drivers": 50, "curve_drivers": 20, "curve_points": 3}
+    example_copy.write_text(yaml.safe_dump(d, sort_keys=False))
+    r = run_assessment(example_copy, registry=registry, write=False).result
+    cv = r.verdict.cycles["nedc_automatic"]
+    # C saves 3.75 % with an interval of about 3.5 to 4.0 %: not wholly above 3.6 %.
+    assert cv.saving_interval_pct[0] < 3.6 < cv.saving_pct
+    assert cv.model_demonstrated is False and r.verdict.demonstration_threshold_pct == 3.6
+    assert "not wholly above 3.6 %: the model does not demonstrate a saving on its own" in r.verdict.statement

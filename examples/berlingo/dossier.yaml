@@ -111,5 +111,25 @@ statistics:
   confidence: 0.95
   test: student              # the study's two-tailed unpaired t-test
 
+# Intervals on every modelled fuel figure and saving (the defaults, stated here): the ramp tests are
+# reweighted in 200 Bayesian-bootstrap replicates (seed 1) and every surface refitted, plus the
+# model-form error of every gear measured on the ramp data; 95 % intervals.
+uncertainty:
+  replicates: 200
+  seed: 1
+  confidence: 0.95
+
+# What real drivers get. ASSUMPTIONS about drivers, not measurements (none of this vehicle's indicator
+# exist): each upshift advice followed with probability 0.5, after a reaction delay drawn from a
+# lognormal distribution (median 1.5 s, geometric SD 2); otherwise the driver keeps the baseline STD.
+# The report shows the saving at every compliance from 0 to 100 % as well.
+driver_response:
+  model: advice_follower
+  compliance: 0.5
+  delay: {distribution: lognormal, median_s: 1.5, gsd: 2.0}
+  fallback: baseline
+  drivers: 2000
+  seed: 1
+
 outputs:
   writers: [json, html, pdf]  # pdf: signed with the authority's key (--settings FILE, or --test-pki DIR)

@@ -62,8 +62,10 @@ def cmd_batch(args: argparse.Namespace) -> int:
         weighted = "registration-weighted" if s.weighted else "mean (unweighted)"
         saving = "–" if st.weighted_co2_saving_g_km is None else f"{st.weighted_co2_saving_g_km:.2f}"
         share = "–" if st.share_of_target_pct is None else f"{st.share_of_target_pct:.1f}"
+        real = st.real_world_co2_saving_g_km
+        real_text = "" if real is None else f"; real-world (assumed drivers) {real:.2f} g CO2/km"
         print(f"{st.cycle}: {st.variants} variant(s), {weighted} GSI saving {saving} g CO2/km = {share} % of the "
-              f"{s.target_g_co2_km:g} g/km target")
+              f"{s.target_g_co2_km:g} g/km target{real_text}")
     for d in outcome.failed:
         print(f"FAILED {d.item.key} ({d.item.dossier}): {d.error}", file=sys.stderr)
     print(f"{outcome.count('ran')} ran, {outcome.count('skipped')} up to date, {len(outcome.failed)} failed; "

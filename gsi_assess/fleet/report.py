@@ -90,11 +90,15 @@ def render_fleet_html(summary: FleetSummary, *, for_pdf: bool = False) -> str:
     figs = {s.cycle: Markup(savings_figure(summary, s.cycle)) for s in summary.stats if s.variants}
     target = Markup(target_figure(summary)) if any(s.weighted_co2_saving_g_km is not None
                                                    for s in summary.stats) else None
+    from ..report.uncertainty_figures import fleet_figure
+
+    real_world = fleet_figure(summary)
     return template.render(
         f=summary,
         css=Markup(css),
         figures=figs,
         target_figure=target,
+        real_world_figure=None if real_world is None else Markup(real_world),
         for_pdf=for_pdf,
         rows=[r for r in summary.rows if r["status"] == "ok"],
     )

@@ -38,6 +38,9 @@ UNITS = {
     "baseline_l_per_100km": "l/100 km", "gsi_l_per_100km": "l/100 km",
     "baseline_co2_g_km": "g/km", "gsi_co2_g_km": "g/km",
     "saving_pct": "%", "co2_saving_g_km": "g/km", "measured_saving_pct": "%",
+    "saving_low_pct": "%", "saving_high_pct": "%", "co2_saving_low_g_km": "g/km", "co2_saving_high_g_km": "g/km",
+    "real_world_saving_pct": "%", "real_world_co2_saving_g_km": "g/km", "real_world_co2_saving_low_g_km": "g/km",
+    "real_world_co2_saving_high_g_km": "g/km", "real_world_co2_p5_g_km": "g/km", "real_world_co2_p95_g_km": "g/km",
 }
 
 
@@ -67,6 +70,23 @@ class CycleStats:
     """Dossiers whose GSI schedule has measured tests."""
     significant: int = 0
     """Of those, dossiers whose measured saving is significant."""
+    weighted_co2_saving_low_g_km: float | None = None
+    """Interval of weighted_co2_saving_g_km [g/km]: the weighted mean of the variants' interval ends (their model
+    errors taken as fully correlated: they share the calibration method, often the engine). A variant without an
+    interval (its model has no calibration data) enters with its value at both ends."""
+    weighted_co2_saving_high_g_km: float | None = None
+    without_interval: int = 0
+    """Variants with a GSI schedule but no interval on its saving."""
+    real_world_co2_saving_g_km: float | None = None
+    """Registration-weighted mean real-world CO2 saving [g/km]: drivers who respond as each dossier's driver model
+    assumes, over the variants that have a driver-response result (a variant without GSI schedule counts 0)."""
+    real_world_co2_saving_low_g_km: float | None = None
+    """Interval of the real-world saving [g/km], weighted like the modelled one."""
+    real_world_co2_saving_high_g_km: float | None = None
+    real_world_share_of_target_pct: float | None = None
+    real_world_variants: int = 0
+    without_real_world: int = 0
+    """Variants left out of the real-world saving (no driver-response result)."""
 
 
 @dataclass
@@ -161,8 +181,42 @@ def cycle_stats(rows: list[dict[str, Any]], target_g_co2_km: float, *, weighted:
             max_co2_saving_g_km=max(saving),
             measured=len(measured),
             significant=sum(bool(r["measured_significant"]) for r in measured),
+            **fleet_interval(rs, weights, target_g_co2_km),
         ))
     return out
+
+
+def fleet_interval(rows: list[dict[str, Any]], weights: list[float], target_g_co2_km: float) -> dict[str, Any]:
+    """The intervals of one cycle's weighted CO2 saving and its real-world saving (the :class:`CycleStats` fields
+    from ``weighted_co2_saving_low_g_km`` on)."""
+    low, high, missing = [], [], 0
+    for r, w in zip(rows, weights):
+        if r["gsi_schedule"] is None:
+            lo = hi = 0.0
+        else:
+            lo, hi = r.get("co2_saving_low_g_km"), r.get("co2_saving_high_g_km")
+            if lo is None or hi is None:
+                missing += 1
+                lo = hi = r["co2_saving_g_km"]
+        low.append((w, lo))
+        high.append((w, hi))
+    real = []
+    for r, w in zip(rows, weights):
+        if r["gsi_schedule"] is None:
+            real.append((w, 0.0, 0.0, 0.0))
+        elif r.get("real_world_co2_saving_g_km") is not None:
+            v = r["real_world_co2_saving_g_km"]
+            lo, hi = r.get("real_world_co2_saving_low_g_km"), r.get("real_world_co2_saving_high_g_km")
+            real.append((w, v, v if lo is None else lo, v if hi is None else hi))
+    mean = _weighted([(w, v) for w, v, _, _ in real])
+    return {
+        "weighted_co2_saving_low_g_km": _weighted(low), "weighted_co2_saving_high_g_km": _weighted(high),
+        "without_interval": missing, "real_world_co2_saving_g_km": mean,
+        "real_world_co2_saving_low_g_km": _weighted([(w, lo) for w, _, lo, _ in real]),
+        "real_world_co2_saving_high_g_km": _weighted([(w, hi) for w, _, _, hi in real]),
+        "real_world_share_of_target_pct": None if mean is None else 100.0 * mean / target_g_co2_km,
+        "real_world_variants": len(real), "without_real_world": len(rows) - len(real),
+    }
 
 
 def write_tables(summary: FleetSummary, directory: Path) -> list[str]:

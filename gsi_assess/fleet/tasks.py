@@ -20,6 +20,14 @@ from typing import Any
 from ..errors import UserError
 from . import manifest as mf
 
+UNCERTAINTY_FIELDS = (
+    "saving_low_pct", "saving_high_pct", "co2_saving_low_g_km", "co2_saving_high_g_km",
+    "real_world_saving_pct", "real_world_co2_saving_g_km",
+    "real_world_co2_saving_low_g_km", "real_world_co2_saving_high_g_km",
+    "real_world_co2_p5_g_km", "real_world_co2_p95_g_km",
+)
+"""The GSI schedule's modelled-saving interval and the driver-response (real-world) saving, per cycle."""
+
 SUMMARY_FIELDS = (
     "cycle", "baseline", "gsi_schedule",
     "baseline_fuel_g", "gsi_fuel_g",
@@ -27,6 +35,7 @@ SUMMARY_FIELDS = (
     "baseline_co2_g_km", "gsi_co2_g_km",
     "saving_pct", "co2_saving_g_km", "gsi_meets_constraints",
     "measured_saving_pct", "measured_p_value", "measured_significant",
+    *UNCERTAINTY_FIELDS,
 )
 """Per-cycle quantities of one dossier in the fleet summary (see :func:`summary_rows`)."""
 
@@ -80,12 +89,34 @@ def _total(mapping: dict | None, key: str = "total") -> float | None:
     return float(mapping[key])
 
 
+def _uncertainty_columns(result: dict, key: str, schedule: dict | None) -> dict[str, float | None]:
+    """The GSI schedule's modelled-saving interval and the driver-response saving of one cycle (None where absent:
+    a model without calibration data has no interval; a dossier without driver response no real-world figure)."""
+    out: dict[str, float | None] = {name: None for name in UNCERTAINTY_FIELDS}
+    u = (schedule or {}).get("uncertainty")
+    if isinstance(u, dict):
+        for name, field in (("saving", "saving_pct"), ("co2_saving", "co2_saving_g_km")):
+            iv = (u.get(field) or {}).get("total") or {}
+            unit = field[len(name) + 1:]
+            out[f"{name}_low_{unit}"], out[f"{name}_high_{unit}"] = iv.get("low"), iv.get("high")
+    d = ((result.get("driver_response") or {}).get("cycles") or {}).get(key)
+    if schedule is not None and isinstance(d, dict):
+        co2 = d.get("co2_saving_g_km") or {}
+        interval = d.get("mean_co2_saving_interval_g_km") or {}
+        out.update(real_world_saving_pct=((d.get("saving_pct") or {}).get("total") or {}).get("mean"),
+                   real_world_co2_saving_g_km=co2.get("mean"), real_world_co2_p5_g_km=co2.get("p5"),
+                   real_world_co2_p95_g_km=co2.get("p95"), real_world_co2_saving_low_g_km=interval.get("low"),
+                   real_world_co2_saving_high_g_km=interval.get("high"))
+    return {k: None if v is None else float(v) for k, v in out.items()}
+
+
 def summary_rows(result: dict) -> list[dict[str, Any]]:
     """One row per cycle of an assessment (results.json as a mapping): baseline and GSI-schedule figures.
 
     The GSI schedule is the verdict's (``gsi_schedule``); where there is none (no candidate meets
     the constraints) or a cycle does not have it, its columns are None. Significance comes from a
-    ``measurements`` section where the results have one.
+    ``measurements`` section where the results have one; the saving's interval from the schedule's
+    ``uncertainty`` and the real-world saving from ``driver_response``, where the results have them.
     """
     rows = []
     baseline = result.get("baseline")
@@ -114,6 +145,7 @@ def summary_rows(result: dict) -> list[dict[str, Any]]:
             else float(measured["p_value"]),
             "measured_significant": None if measured is None or measured.get("significant") is None
             else bool(measured["significant"]),
+            **_uncertainty_columns(result, key, s),
         })
     return rows
 

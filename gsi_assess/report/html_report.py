@@ -113,6 +113,15 @@ def _calibration_figures(context: dict) -> dict:
     return context["calibration_figures"]
 
 
+def _uncertainty_figures(result: AssessmentResult, context: dict) -> dict:
+    """The figures of the uncertainty and driver-response sections, drawn once per run."""
+    if "uncertainty_figures" not in context:
+        from . import uncertainty_figures
+
+        context["uncertainty_figures"] = uncertainty_figures.figure_set(result)
+    return context["uncertainty_figures"]
+
+
 def cross_cycle_names(result: AssessmentResult) -> list[str]:
     """Schedules compared across cycles: every candidate (not a baseline of any cycle) present on two or more."""
     baselines = {c.baseline for c in result.cycles.values()}
@@ -153,6 +162,7 @@ def render_html(result: AssessmentResult, context: dict, *, for_pdf: bool = Fals
         figures=_figures(result, context),
         cross_names=cross_cycle_names(result),
         calibration_figures=_calibration_figures(context),
+        unc_figures=_uncertainty_figures(result, context),
         command=reproduce_command(plan),
         for_pdf=for_pdf,
         manifest=manifest,

@@ -16,6 +16,7 @@ the spread into intervals and a budget:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from statistics import NormalDist
 
 import numpy as np
 
@@ -87,9 +88,7 @@ class ModelUncertainty:
         self.coefficients = self.design.coefficients(weights)
         self.idle_kg_s = self.design.idle_replicates(rng, settings.replicates)
         self.errors: dict[int, GearErrorModel] = error_models(self.design) if settings.model_form else {}
-        from scipy.stats import norm  # imported on first use: scipy.stats costs about a second
-
-        self.k = float(norm.ppf(0.5 + settings.confidence / 2.0))
+        self.k = NormalDist().inv_cdf(0.5 + settings.confidence / 2.0)
 
     def summary(self) -> UncertaintySummary:
         s = self.settings
@@ -164,6 +163,20 @@ class CycleEvaluation:
             out.append((f"model form, gear {g} ({self.kinds[g]})", "model_form", g, np.abs(dd[item]),
                         np.abs(dd[base] - dd[item]), np.abs(s1 - s0)))
         return out
+
+
+def saving_interval(evaluation: CycleEvaluation, name: str, baseline: str, saving_pct: float,
+                    co2_saving_g_km: float, *, phase_names, phase_kinds, distance_km, fuel) -> tuple[Interval, Interval]:
+    """Intervals of a saving over the whole cycle [%] and of its CO2 saving [g/km] (given their values) of item
+    ``name`` against ``baseline``: e.g. the mean real-world saving of a mixture of simulated drivers."""
+    groups, _ = _groups(phase_names, phase_kinds, distance_km)
+    terms = evaluation.terms(groups, evaluation.index(name), evaluation.index(baseline))
+    total = len(groups.keys) - 1
+    u_saving = float(np.sqrt(sum(t[5][total] ** 2 for t in terms)))
+    u_diff_g = float(np.sqrt(sum(t[4][total] ** 2 for t in terms))) * G_PER_KG
+    k = evaluation.k
+    return (_interval(saving_pct, u_saving, k),
+            _interval(co2_saving_g_km, u_diff_g * fuel.co2_per_fuel / groups.distance_km[total], k))
 
 
 def _interval(value: float, u: float, k: float) -> Interval:

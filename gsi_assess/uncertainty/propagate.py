@@ -22,6 +22,9 @@ from scipy import sparse
 from ..models.quadratic import design_matrix
 from ..simulate import GearFields
 
+REPLICATE_BLOCK = 256
+"""Replicates evaluated per block: bounds the memory at this many × intervals driven in a gear."""
+
 
 def occupancy(fields: GearFields, gears: np.ndarray) -> np.ndarray:
     """One-hot use of each gear (gears + 1, intervals) by one gear sequence (intervals,)."""
@@ -99,9 +102,11 @@ class CycleFuel:
         (gear → (R, 6) SI coefficients) and idle fuelling (R,) [kg/s]."""
         idle = np.asarray(idle_kg_s, dtype=float)
         total = self.idle_time_s[:, None] * idle[None, :]
-        for g, w in self.weights.items():
-            rate = np.maximum(self.design[g] @ coefficients[g].T, idle[None, :])   # (m, R)
-            total = total + w @ rate
+        for start in range(0, idle.size, REPLICATE_BLOCK):
+            block = slice(start, start + REPLICATE_BLOCK)
+            for g, w in self.weights.items():
+                rate = np.maximum(self.design[g] @ coefficients[g][block].T, idle[None, block])   # (m, block)
+                total[:, block] += w @ rate
         return self._shape(total)
 
     def perturbed_kg(self, gear: int, relative_error: np.ndarray) -> np.ndarray:

@@ -2,16 +2,14 @@
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import Field, field_validator
 
-MAX_REPLICATES = 100_000
-"""Most calibration replicates a dossier may ask for (200 take milliseconds; this bounds memory and time)."""
+from .. import limits as _limits
+from ..params import ParamsModel
 
 
-class UncertaintySection(BaseModel):
+class UncertaintySection(ParamsModel):
     """Intervals on every modelled fuel figure and saving: calibration replicates and model-form terms."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
     enabled: bool = Field(True, description="Compute the intervals (they need a model calibrated from recordings; "
                                             "other models are reported without one, with the reason).")
     replicates: int = Field(200, description="Bayesian-bootstrap replicates of the calibration (the ramp tests "
@@ -22,6 +20,11 @@ class UncertaintySection(BaseModel):
     model_form: bool = Field(True, description="Include the error of the model's form, measured by "
                                                "cross-validation (leave a speed set-point out in each mapped gear; "
                                                "leave a mapped gear out for the extrapolated gears).")
+    demonstration_threshold_pct: float = Field(0.0, description="A modelled saving counts as demonstrated by the "
+                                                               "model only if its whole interval lies above this "
+                                                               "[%] (0: the interval excludes zero; an authority "
+                                                               "may ask for more, e.g. the 1 % repeatability of a "
+                                                               "Type 1 test).")
     idle_block_s: float = Field(5.0, gt=0, description="Length of the blocks the idle recordings are resampled in "
                                                        "[s] (longer than the signal's correlation time).")
 
@@ -31,9 +34,9 @@ class UncertaintySection(BaseModel):
         if value < 1:
             raise ValueError(f"at least 1 replicate is needed (default 200); to report no intervals write "
                              f"`enabled: false` instead")
-        if value > MAX_REPLICATES:
-            raise ValueError(f"at most {MAX_REPLICATES} replicates (200 are enough for a standard uncertainty "
-                             f"within about 5 %)")
+        message = _limits.check("replicates", value, "the number of replicates")
+        if message:
+            raise ValueError(message)
         return value
 
     @field_validator("confidence")
