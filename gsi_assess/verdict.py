@@ -170,7 +170,7 @@ def _reference_sentence(ref: ReferenceSaving, legal: ReferenceSaving, judged_nam
 
 
 # ------------------------------------------------------------------ per cycle
-def _cycle_verdict(plan, prepared, key, c, judged_name) -> CycleVerdict:
+def _cycle_verdict(plan, prepared, key, c, judged_name, drivers=None) -> CycleVerdict:
     constraints = plan.loaded.dossier.constraints
     base = c.schedules[c.baseline]
     definition = _definition(plan, base)
@@ -214,7 +214,6 @@ def _cycle_verdict(plan, prepared, key, c, judged_name) -> CycleVerdict:
             interval = [total.low, total.high]
     threshold = plan.loaded.dossier.uncertainty.demonstration_threshold_pct
     demonstrated = None if judged is None else (interval is not None and interval[0] > threshold)
-    drivers = getattr(result, "driver_response", None)
     real_world = None
     if judged is not None and drivers is not None and key in drivers.cycles:
         real_world = drivers.cycles[key].saving_pct["total"].mean
@@ -321,7 +320,8 @@ def build_verdict(plan, result, prepared) -> Verdict:
     and validation computed); ``prepared`` holds each cycle's physics (:class:`~gsi_assess.pipeline.Prepared`)."""
     d = plan.loaded.dossier
     judged = result.gsi_schedule
-    cycles = {key: _cycle_verdict(plan, prepared, key, c, judged) for key, c in result.cycles.items()}
+    drivers = getattr(result, "driver_response", None)
+    cycles = {key: _cycle_verdict(plan, prepared, key, c, judged, drivers) for key, c in result.cycles.items()}
     measured = _measured(result, judged, d.baseline)
     mv = _model_validation(result, d.validity.validation_error_limit_pct)
     caveats = [s for cv in cycles.values() for s in cv.caveats]
