@@ -81,6 +81,35 @@ class GearFields:
         return self.below_min_speed | self.above_full_load | self.over_speed
 
 
+def fuel_rate_in_gear(model: VehicleModel, vehicle: Vehicle, gear: int, engine_speed_rad_s: np.ndarray,
+                      force_n: np.ndarray, traction: np.ndarray, standstill: np.ndarray) -> np.ndarray:
+    """The kernel's fuel rule in ``gear`` (≥ 1) [kg/s], for samples at engine speed [rad/s] (clutch slip
+    included) with tractive force [N]: the model's rate under traction, never below idle fuelling; idle
+    fuelling at standstill; on the overrun no fuel above the cut-off speed and idle fuelling below it."""
+    idle_rate = model.idle_fuel_rate_kg_s
+    # The model is in road speed; a slipping clutch means the engine runs at the road speed that
+    # would give its actual engine speed.
+    speed_equiv = engine_speed_rad_s / vehicle.engine_speed_per_road_speed(gear)
+    traction_rate = np.maximum(model.fuel_rate_kg_s(gear, speed_equiv, np.where(traction, force_n, 0.0)), idle_rate)
+    overrun_rate = np.where(engine_speed_rad_s >= vehicle.cutoff_speed_rad_s, 0.0, idle_rate)
+    return np.where(traction, traction_rate, np.where(standstill, idle_rate, overrun_rate))
+
+
+def trace_fuel_rate_kg_s(model: VehicleModel, vehicle: Vehicle, trace: dict) -> np.ndarray:
+    """Fuel rate [kg/s] of every interval of one schedule's trace (:func:`trace`) with ``model``: the kernel's
+    rules on that trace's gears, engine speeds and forces (idle fuelling where no gear is engaged)."""
+    gear = np.asarray(trace["gear"])
+    speed, force, omega = trace["speed_m_s"], trace["force_n"], trace["engine_speed_rad_s"]
+    standstill = speed <= STANDSTILL_M_S
+    traction = (force > 0) & ~standstill
+    out = np.full(gear.shape, float(model.idle_fuel_rate_kg_s))
+    for g in np.unique(gear[gear > 0]):
+        mask = gear == g
+        out[mask] = fuel_rate_in_gear(model, vehicle, int(g), omega[mask], force[mask], traction[mask],
+                                      standstill[mask])
+    return out
+
+
 def gear_fields(cycle: DriveCycle, vehicle: Vehicle, model: VehicleModel) -> GearFields:
     """Compute the per-gear physics of ``cycle`` once."""
     speed = cycle.interval_mean_speed_m_s()
@@ -130,11 +159,9 @@ def gear_fields(cycle: DriveCycle, vehicle: Vehicle, model: VehicleModel) -> Gea
         # at the road speed that would give its actual engine speed.
         speed_equiv = omega_g / k
         model_force = np.where(traction, force, 0.0)
-        traction_rate = np.maximum(model.fuel_rate_kg_s(g, speed_equiv, model_force), idle_rate)
         # Judged at the very point the model is asked about (clutch slip included).
         beyond = domain.outside(g, speed_equiv, model_force)
-        overrun_rate = np.where(omega_g >= vehicle.cutoff_speed_rad_s, 0.0, idle_rate)
-        fuel[g] = np.where(traction, traction_rate, np.where(standstill, idle_rate, overrun_rate))
+        fuel[g] = fuel_rate_in_gear(model, vehicle, g, omega_g, force, traction, standstill)
         omega[g] = omega_g
         geared[g] = np.where(standstill, vehicle.idle_speed_rad_s, wheel_omega)
         torque[g] = np.where(standstill, 0.0, torque_g)

@@ -125,3 +125,17 @@ def test_traction_without_gear_is_infeasible(nedc10):
     _, fields = nedc10
     gears = np.zeros((1, fields.intervals), dtype=np.int8)
     assert evaluate(fields, gears).above_full_load[0] == int(fields.traction.sum())
+
+
+def test_a_traces_fuel_with_its_own_model_is_the_kernels_fuel(berlingo, nedc10):
+    from gsi_assess.simulate import trace, trace_fuel_rate_kg_s
+
+    vehicle, model = berlingo
+    cycle, fields = nedc10
+    std = standard_sequence(cycle, nedc_manual())
+    # The rule applied to one schedule's trace (another model's fuel, e.g. a cold map's) is the rule
+    # gear_fields applies: with the same model it gives the kernel's numbers bit for bit, idling,
+    # de-clutched, overrun and slipping samples included.
+    for gears in (std.gear, np.minimum(std.gear, 2)):
+        t = trace(fields, gears)
+        assert np.array_equal(trace_fuel_rate_kg_s(model, vehicle, t), t["fuel_rate_kg_s"])
