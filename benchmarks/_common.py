@@ -13,6 +13,7 @@ import platform
 import resource
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -41,9 +42,14 @@ def code_version() -> str:
 
 
 def run_child(argv: list[str], *, env: dict | None = None, cwd: Path | None = None) -> dict:
-    """Run ``argv`` to completion; wall time [s], CPU time [s] and peak RSS [MiB] of that process alone."""
+    """Run ``argv`` to completion; wall time [s], CPU time [s] and peak RSS [MiB] of that process alone.
+
+    It runs in the temporary folder unless told: ``python -m`` puts the working directory first on
+    the path, which would shadow the code ``PYTHONPATH`` chose with a checkout's own.
+    """
     start = time.perf_counter()
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, cwd=cwd)
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
+                            cwd=cwd or tempfile.gettempdir())
     _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - start
     stdout = proc.stdout.read().decode("utf-8", "replace")

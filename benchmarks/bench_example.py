@@ -27,7 +27,29 @@ import tempfile
 import time
 from pathlib import Path
 
-from _common import EXAMPLE_DOSSIER, code_version, emit, peak_rss_mib, python, run_child
+from _common import code_version, emit, peak_rss_mib, python, run_child
+
+PKI = Path(tempfile.gettempdir()) / "bench-example-test-pki"
+"""TEST PKI the runs sign with where the code takes it from the command line (created once, not timed)."""
+
+
+def example_dossier() -> Path:
+    """The example dossier of the code being measured (its format follows the code)."""
+    return Path(code_version()) / "examples" / "berlingo" / "dossier.yaml"
+
+
+def signing_args() -> list[str]:
+    """``--test-pki DIR`` where the code signs with the authority's key from the command line (older code
+    took a TEST PKI from the dossier)."""
+    return ["--test-pki", str(PKI)] if importlib.util.find_spec("gsi_assess.settings_cli") else []
+
+
+def signing_settings():
+    if not signing_args():
+        return {}
+    from gsi_assess.settings import from_command_line
+
+    return {"settings": from_command_line(None, PKI)}
 
 HEAVY = ("numpy", "scipy", "scipy.stats", "scipy.interpolate", "scipy.optimize", "matplotlib", "matplotlib.pyplot",
          "weasyprint", "pyhanko.sign", "pyhanko.pdf_utils", "cryptography.x509", "pandas", "pyarrow", "pyarrow.csv",
@@ -160,7 +182,7 @@ def split(dossier: Path, outdir: Path) -> dict:
     from gsi_assess import pipeline
 
     instrument(timers)
-    outcome = timers.wrap("run", pipeline.run_assessment)(dossier, outdir=outdir)
+    outcome = timers.wrap("run", pipeline.run_assessment)(dossier, outdir=outdir, **signing_settings())
     total = time.perf_counter() - start
     steps = {k: round(v, 3) for k, v in sorted(timers.totals.items(), key=lambda kv: -kv[1])}
     steps["other"] = round(total - sum(timers.totals.values()), 3)
@@ -170,17 +192,21 @@ def split(dossier: Path, outdir: Path) -> dict:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--dossier", type=Path, default=EXAMPLE_DOSSIER)
+    parser.add_argument("--dossier", type=Path, default=None, help="default: the example of the measured code")
     parser.add_argument("--repeat", type=int, default=1, help="runs (each printed; default 1)")
     parser.add_argument("--no-split", action="store_true", help="skip the instrumented run")
     parser.add_argument("--split-child", type=Path, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args()
+    args.dossier = args.dossier or example_dossier()
     if args.split_child is not None:
         print(json.dumps(split(args.dossier.resolve(), args.split_child)))
         return 0
     for _ in range(args.repeat):
         with tempfile.TemporaryDirectory(prefix="bench-example-") as tmp:
-            run = run_child([python(), "-m", "gsi_assess.cli", str(args.dossier.resolve()), "-o", f"{tmp}/out"])
+            run_child([python(), "-m", "gsi_assess.cli", str(args.dossier.resolve()), "-o", f"{tmp}/warm",
+                       *signing_args()]) if not PKI.exists() and signing_args() else None  # create the PKI
+            run = run_child([python(), "-m", "gsi_assess.cli", str(args.dossier.resolve()), "-o", f"{tmp}/out",
+                             *signing_args()])
             line = {"bench": "example", "dossier": args.dossier.name, "wall_s": round(run["wall_s"], 3),
                     "cpu_s": round(run["cpu_s"], 3), "peak_rss_mib": round(run["peak_rss_mib"], 1)}
             if not args.no_split:

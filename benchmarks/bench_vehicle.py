@@ -18,6 +18,7 @@ Needs the example plugin (gsi-assess-berlingo) installed.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
 import statistics
 import sys
@@ -27,9 +28,17 @@ from pathlib import Path
 
 from _common import code_version, emit
 from bench_example import Timers, instrument
-from bench_fleet import _make_fleet_module
 
 EU_VARIANTS = 10_000
+
+
+def _make_fleet_module():
+    """The fleet generator of the code being measured (its dossiers follow that code's format)."""
+    path = Path(code_version()) / "examples" / "fleet" / "make_fleet.py"
+    spec = importlib.util.spec_from_file_location("make_fleet", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def main() -> int:

@@ -3,11 +3,13 @@
 The machine is shared, so one version measured after another would also measure the load in
 between. This runs ``SCRIPT ARGS`` once per version per round, alternating the order every round,
 with ``PYTHONPATH`` set to the version's source tree (an export of another commit, e.g.
-``git archive COMMIT | tar -x -C /tmp/before``, or this checkout), and prints one JSON line per
-version and output line of the script: the median and the min–max spread of every number.
+``git archive COMMIT | tar -x -C /tmp/before``, or this checkout) and, after a ``:``, the example
+plugin of the same tree, and prints one JSON line per version and output line of the script: the
+median and the min–max spread of every number.
 
-Usage: python benchmarks/interleave.py --runs 5 --tree before=/tmp/before --tree after=. -- \\
-           benchmarks/bench_dp.py --repeat 1
+Usage: python benchmarks/interleave.py --runs 5 \\
+           --tree before=/tmp/before:/tmp/before/plugins/gsi-assess-berlingo \\
+           --tree after=.:plugins/gsi-assess-berlingo -- benchmarks/bench_dp.py --repeat 1
 """
 
 from __future__ import annotations
@@ -40,7 +42,8 @@ def main() -> int:
     parser.add_argument("command", nargs=argparse.REMAINDER)
     args = parser.parse_args()
     command = args.command[1:] if args.command[:1] == ["--"] else args.command
-    trees = [(name, str(Path(path).resolve())) for name, path in (t.split("=", 1) for t in args.tree)]
+    trees = [(name, os.pathsep.join(str(Path(p).resolve()) for p in path.split(os.pathsep)))
+             for name, path in (t.split("=", 1) for t in args.tree)]
     lines: dict[str, list[list[dict]]] = {name: [] for name, _ in trees}
     for r in range(args.runs):
         order = trees if r % 2 == 0 else trees[::-1]
