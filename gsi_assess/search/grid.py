@@ -8,8 +8,9 @@ drivability constraint is written in: that is what reproduces the study's
 OPT (Table 8: 68.5 → 48.1 km/h into 5th is 490 rpm of 5th-gear engine speed
 for the Berlingo, 610 rpm of 4th).
 Every combination is evaluated from per-threshold tables
-(:class:`~gsi_assess.search.problem.ThresholdProblem`): a lookup and an
-addition per schedule. The fine grid (``fine_step_kmh``) is far too large to
+(:class:`~gsi_assess.search.problem.ThresholdProblem`): the constraints are
+counted from tallies of the tables' combinations (:func:`screen_block`) and
+only the schedules that meet them are summed, a lookup and an addition each. The fine grid (``fine_step_kmh``) is far too large to
 enumerate; because fuel is a sum of per-threshold terms and the only
 coupling is between neighbouring thresholds (rising speeds), its optimum is
 found exactly by dynamic programming along the gear chain.
@@ -171,49 +172,92 @@ def rising_pair(candidates: list[np.ndarray], k: int, hysteresis_m_s: float) -> 
 
 
 class TailTable:
-    """The terms of switches ``split``…K−1 for every combination of their candidates (C order), with the
-    tallies and buckets :func:`screen_block` needs. Row = candidate of switch ``split``."""
+    """The switches ``split``…K−1 for every combination of their candidates (C order): their candidate
+    indices, and what :func:`screen_block` tests and tallies. Row = candidate of switch ``split``.
+
+    Only small integers and flags are kept per combination; the terms of the schedules that pass are
+    looked up in the per-switch tables when they are summed (``*_at``), which keeps a large grid's
+    memory to a few bytes per tail combination.
+    """
 
     def __init__(self, tables, pair, candidates, hysteresis_m_s: float, split: int, limit_post_rad_s: float,
                  limit_reserve_nm: float | None) -> None:
         k_count = len(candidates)
         dims = tuple(len(c) for c in candidates[split:])
-        grids = np.indices(dims).reshape(len(dims), -1)
-        self.size, self.rows, self.row = grids.shape[1], dims[0], grids[0]
-        self.fuel = [tables[k].fuel_kg_by_phase[grids[k - split]] for k in range(split, k_count)]
-        """Fuel per phase [kg] of each tail switch, in switch order (summed in that order)."""
-        self.reserve = [tables[k].reserve_sum_nm_intervals[grids[k - split]] for k in range(split, k_count)]
-        infeasible = np.zeros(self.size, np.int64)
+        index_type = np.int16 if max(dims) < 1 << 15 else np.int32
+        self.grids = np.indices(dims, dtype=index_type).reshape(len(dims), -1)
+        """Candidate index of each tail switch, per combination."""
+        self.tables, self.pair, self.split, self.k_count = tables, pair, split, k_count
+        self.size, self.rows, self.row = self.grids.shape[1], dims[0], self.grids[0]
+        infeasible = np.zeros(self.size, np.int32)
         post = np.full(self.size, np.inf)
         rising = np.ones(self.size, bool)
-        minres = pair[0][0, grids[0]] if split == 0 else np.full(self.size, np.inf)
         for k in range(split, k_count):
-            i = grids[k - split]
-            infeasible += tables[k].infeasible[i]
-            post = np.minimum(post, tables[k].post_upshift_rad_s[i])
+            i = self.grids[k - split]
+            infeasible += tables[k].infeasible[i].astype(np.int32)
+            np.minimum(post, tables[k].post_upshift_rad_s[i], out=post)
             if k > split:
-                j = grids[k - split - 1]
-                rising &= rising_pair(candidates, k - 1, hysteresis_m_s)[j, i]
-                minres = np.minimum(minres, pair[k][j, i])  # the gear between switches k−1 and k
-        self.minres = np.minimum(minres, pair[k_count][grids[-1], 0])  # top gear
-        self.infeasible, self.post, self.rising = infeasible, post, rising
+                rising &= rising_pair(candidates, k - 1, hysteresis_m_s)[self.grids[k - split - 1], i]
+        self.infeasible, self.rising = infeasible, rising
         self.post_ok = post >= limit_post_rad_s - 1e-9
-        self.reserve_ok = np.ones(self.size, bool) if limit_reserve_nm is None else self.minres >= limit_reserve_nm
+        del post
+        self.reserve_ok = np.ones(self.size, bool) if limit_reserve_nm is None else \
+            self.minres_at(slice(None)) >= limit_reserve_nm
         self.rising_per_row = np.bincount(self.row, weights=rising, minlength=self.rows).astype(np.int64)
         self.reserve_per_row = np.bincount(self.row, weights=self.reserve_ok, minlength=self.rows).astype(np.int64)
         self.post_count = int(np.count_nonzero(self.post_ok))
         values, counts = np.unique(infeasible, return_counts=True)
         self.infeasible_count = dict(zip(values.tolist(), counts.tolist()))
         # Positions passing every test the tail alone decides, by infeasible count (in rising order).
-        passing = np.flatnonzero(rising & self.post_ok & self.reserve_ok)
+        passing = np.flatnonzero(rising & self.post_ok & self.reserve_ok).astype(np.int32)
         by_count = passing[np.argsort(infeasible[passing], kind="stable")]
         keys, starts = np.unique(infeasible[by_count], return_index=True)
         ends = np.r_[starts[1:], len(by_count)]
         self.buckets = {int(v): by_count[a:b] for v, a, b in zip(keys.tolist(), starts.tolist(), ends.tolist())}
 
+    def _index(self, k: int, at):
+        return self.grids[k - self.split][at]
+
+    def fuel_at(self, at) -> list[np.ndarray]:
+        """Fuel per phase [kg] of each tail switch at positions ``at``, in switch order (summed in that order)."""
+        return [self.tables[k].fuel_kg_by_phase[self._index(k, at)] for k in range(self.split, self.k_count)]
+
+    def reserve_at(self, at) -> list[np.ndarray]:
+        return [self.tables[k].reserve_sum_nm_intervals[self._index(k, at)] for k in range(self.split, self.k_count)]
+
+    def post_at(self, at) -> np.ndarray:
+        post = np.full(len(self._index(self.split, at)), np.inf)
+        for k in range(self.split, self.k_count):
+            np.minimum(post, self.tables[k].post_upshift_rad_s[self._index(k, at)], out=post)
+        return post
+
+    def minres_at(self, at) -> np.ndarray:
+        """Lowest torque reserve [N·m] of the gears the tail alone decides, at positions ``at``."""
+        first = self._index(self.split, at)
+        minres = self.pair[0][0, first] if self.split == 0 else np.full(len(first), np.inf)
+        for k in range(self.split + 1, self.k_count):
+            minres = np.minimum(minres, self.pair[k][self._index(k - 1, at), self._index(k, at)])
+        return np.minimum(minres, self.pair[self.k_count][self._index(self.k_count - 1, at), 0])  # top gear
+
 
 _TAILS: list = []
 """The last tail table built in this process, with what it was built from (blocks of one grid share it)."""
+
+
+def _head_runs(flat: np.ndarray, tail_size: int):
+    """(head, start, stop) of each run of ``flat`` (rising) sharing one head: arithmetic where ``flat`` is
+    a contiguous span, as the block mappers give it."""
+    if len(flat) == 0:
+        return
+    first, last = int(flat[0]), int(flat[-1])
+    if last - first + 1 == len(flat):
+        for head in range(first // tail_size, last // tail_size + 1):
+            yield head, max(head * tail_size, first) - first, min((head + 1) * tail_size, last + 1) - first
+        return
+    heads = flat // tail_size
+    bounds = np.flatnonzero(np.r_[True, heads[1:] != heads[:-1], True]).tolist()
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        yield int(heads[a]), a, b
 
 
 def _tail_table(problem, tables, pair, candidates, hysteresis_m_s, split, limit_post_rad_s, limit_reserve_nm):
@@ -279,18 +323,34 @@ def screen_block(problem, tables, pair, candidates, hysteresis_m_s: float, limit
     :func:`evaluate_block` (the plain per-schedule evaluation the tests compare with), so every number
     is bit for bit the same.
     """
+    counts = dict.fromkeys(REJECTION_KEYS, 0)
+    kept: dict[str, list] = {key: [] for key in KEPT_KEYS}
+    for delta, chunk in _screen_runs(problem, tables, pair, candidates, hysteresis_m_s, limit_post_rad_s,
+                                     limit_reserve_nm, flat):
+        for key in REJECTION_KEYS:
+            counts[key] += delta[key]
+        if chunk is not None:
+            for key in KEPT_KEYS:
+                kept[key].append(chunk[key])
+    out = {key: np.concatenate(v) if v else _empty(problem)[key] for key, v in kept.items()}
+    return {"rejected": counts, "viable": len(out["index"]), **out}
+
+
+def _empty(problem) -> dict[str, np.ndarray]:
+    return {"index": np.zeros(0, np.int64), "fuel": np.zeros((0, problem.phase_count)), "reserve": np.zeros(0),
+            "post": np.zeros(0), "minres": np.zeros(0)}
+
+
+def _screen_runs(problem, tables, pair, candidates, hysteresis_m_s, limit_post_rad_s, limit_reserve_nm, flat):
+    """The body of :func:`screen_block`, one head run at a time: (rejection counts, viable schedules or None)."""
     shape = tuple(len(c) for c in candidates)
     flat = np.asarray(flat, dtype=np.int64)
     split = tail_split(shape, len(flat))
     tail = _tail_table(problem, tables, pair, candidates, hysteresis_m_s, split, limit_post_rad_s, limit_reserve_nm)
-    counts = dict.fromkeys(REJECTION_KEYS, 0)
-    kept: dict[str, list] = {key: [] for key in KEPT_KEYS}
-    heads = flat // tail.size
-    bounds = np.flatnonzero(np.r_[True, heads[1:] != heads[:-1], True]) if len(flat) else np.zeros(1, np.int64)
     traction = max(problem.traction_intervals, 1)
     link = rising_pair(candidates, split - 1, hysteresis_m_s) if split else None
-    for a, b in zip(bounds[:-1].tolist(), bounds[1:].tolist()):
-        head = int(heads[a])
+    for head, a, b in _head_runs(flat, tail.size):
+        counts = dict.fromkeys(REJECTION_KEYS, 0)
         h = _head_terms(problem, tables, pair, candidates, hysteresis_m_s, shape[:split], head)
         if split:
             row_rising = link[h.last] & h.rising
@@ -309,6 +369,7 @@ def screen_block(problem, tables, pair, candidates, hysteresis_m_s: float, limit
                 counts["torque_reserve"] += n - int(tail.reserve_per_row[row_reserve].sum())
             bucket = tail.buckets.get(-h.infeasible) if head_post_ok else None
             if bucket is None:
+                yield counts, None
                 continue
             at = bucket[(row_rising & row_reserve)[tail.row[bucket]]]
         else:  # part of a tail (at a block's ends): every schedule tested
@@ -324,19 +385,19 @@ def screen_block(problem, tables, pair, candidates, hysteresis_m_s: float, limit
                 counts["torque_reserve"] += n - int(np.count_nonzero(ok_reserve))
             at = r[ok_rising & ok_post & ok_feasible & ok_reserve]
         if len(at) == 0:
+            yield counts, None
             continue
         fuel, reserve = h.fuel, h.reserve
-        for part_fuel, part_reserve in zip(tail.fuel, tail.reserve):
-            fuel = part_fuel[at] if fuel is None else fuel + part_fuel[at]
-            reserve = part_reserve[at] if reserve is None else reserve + part_reserve[at]
-        kept["index"].append(head * tail.size + at)
-        kept["fuel"].append(problem.constant_fuel_kg_by_phase[None, :] + fuel)
-        kept["reserve"].append((problem.constant_reserve_sum + reserve) / traction)
-        kept["post"].append(np.minimum(tail.post[at], h.post))
-        kept["minres"].append(np.minimum(tail.minres[at], row_minres[tail.row[at]]))
-    empty = {"index": np.zeros(0, np.int64), "fuel": np.zeros((0, problem.phase_count))}
-    out = {key: np.concatenate(v) if v else empty.get(key, np.zeros(0)) for key, v in kept.items()}
-    return {"rejected": counts, "viable": len(out["index"]), **out}
+        for part_fuel, part_reserve in zip(tail.fuel_at(at), tail.reserve_at(at)):
+            fuel = part_fuel if fuel is None else fuel + part_fuel
+            reserve = part_reserve if reserve is None else reserve + part_reserve
+        yield counts, {
+            "index": at.astype(np.int64) + head * tail.size,
+            "fuel": problem.constant_fuel_kg_by_phase[None, :] + fuel,
+            "reserve": (problem.constant_reserve_sum + reserve) / traction,
+            "post": np.minimum(tail.post_at(at), h.post),
+            "minres": np.minimum(tail.minres_at(at), row_minres[tail.row[at]]),
+        }
 
 
 def reduce_block(problem, tables, pair, candidates, hysteresis_m_s: float, limit_post_rad_s: float,
@@ -348,16 +409,29 @@ def reduce_block(problem, tables, pair, candidates, hysteresis_m_s: float, limit
     dominated in the grid, so the front and best over the blocks' survivors — taken in block order —
     are exactly those over all viable schedules (ties included: survivors keep their order). What
     crosses the network is a few hundred schedules per block instead of every viable one.
+
+    The reduction runs as the block is screened, one head run at a time: the front of the schedules so far
+    together with the next run's is the front of both (what a run dominates stays dominated), so a
+    block never holds more than one run's viable schedules at once.
     """
-    block = screen_block(problem, tables, pair, candidates, hysteresis_m_s, limit_post_rad_s, limit_reserve_nm,
-                         flat)
-    if block["viable"] == 0:
-        return block
-    fuel_total = block["fuel"].sum(axis=1)
-    keep = np.zeros(block["viable"], bool)
-    keep[pareto_indices(fuel_total, block["reserve"])] = True
-    keep[int(np.argmin(fuel_total))] = True  # the first of equal fuels: indices rise within a block
-    return {**block, **{key: block[key][keep] for key in KEPT_KEYS}}
+    counts = dict.fromkeys(REJECTION_KEYS, 0)
+    viable = 0
+    survivors = None
+    for delta, chunk in _screen_runs(problem, tables, pair, candidates, hysteresis_m_s, limit_post_rad_s,
+                                     limit_reserve_nm, flat):
+        for key in REJECTION_KEYS:
+            counts[key] += delta[key]
+        if chunk is None:
+            continue
+        viable += len(chunk["index"])
+        merged = chunk if survivors is None else {key: np.concatenate([survivors[key], chunk[key]])
+                                                  for key in KEPT_KEYS}
+        fuel_total = merged["fuel"].sum(axis=1)
+        keep = np.zeros(len(fuel_total), bool)
+        keep[pareto_indices(fuel_total, merged["reserve"])] = True
+        keep[int(np.argmin(fuel_total))] = True  # the first of equal fuels: indices rise within a block
+        survivors = {key: merged[key][keep] for key in KEPT_KEYS}
+    return {"rejected": counts, "viable": viable, **(survivors or _empty(problem))}
 
 
 def block_spans(total: int, block_size: int) -> list[tuple[int, int]]:
