@@ -7,7 +7,8 @@ search; results.json and report.html), assesses one warm-up variant, then each v
   {"bench": "vehicle", "vehicles": 8, "median_s": …, "min_s": …, "max_s": …, "steps_s": {…}, "estimate": {…}}
 
 ``steps_s`` is the median split of one vehicle (exclusive times, as in bench_example.py).
-``estimate`` scales the median to the EU-sized fleet (10 000 variants in one hour): vehicles per
+``cpu_median_s`` is the median CPU time of one vehicle (less sensitive to other work on a shared
+machine than the wall time). ``estimate`` scales the median wall time to the EU-sized fleet (10 000 variants in one hour): vehicles per
 hour per core, and how many machines of this size (cores × one worker each) that needs, assuming
 the workers scale linearly (they share nothing but the file system).
 
@@ -55,12 +56,13 @@ def main() -> int:
         warm = assess_dossier(DossierTask("warm", str(dossiers[0]), f"{tmp}/out/warm"))
         if warm["status"] != "ok":
             raise SystemExit(f"bench_vehicle: {warm['error']}")
-        seconds, splits = [], []
+        seconds, cpu, splits = [], [], []
         for k, path in enumerate(dossiers[1:]):
             timers.totals.clear()
-            start = time.perf_counter()
+            start, cpu_start = time.perf_counter(), time.process_time()
             report = assess_dossier(DossierTask(path.stem, str(path), f"{tmp}/out/{path.stem}"))
             seconds.append(time.perf_counter() - start)
+            cpu.append(time.process_time() - cpu_start)
             if report["status"] != "ok":
                 raise SystemExit(f"bench_vehicle: {report['error']}")
             split = dict(timers.totals)
@@ -72,6 +74,7 @@ def main() -> int:
     per_core_hour = 3600.0 / median
     emit({"bench": "vehicle", "vehicles": len(seconds), "median_s": round(median, 4),
           "min_s": round(min(seconds), 4), "max_s": round(max(seconds), 4),
+          "cpu_median_s": round(statistics.median(cpu), 4),
           "steps_s": dict(sorted(steps.items(), key=lambda kv: -kv[1])),
           "estimate": {"variants": EU_VARIANTS, "vehicles_per_core_hour": round(per_core_hour),
                        "cores_needed_for_one_hour": round(EU_VARIANTS / per_core_hour, 1),

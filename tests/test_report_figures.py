@@ -38,3 +38,11 @@ def test_a_short_trace_is_drawn_sample_for_sample():
     v = np.sin(t)
     x, y = display_trace(t, v, columns=2000)
     assert x is t and y is v
+
+
+def test_digests_wrap_at_break_opportunities_and_keep_their_characters():
+    from gsi_assess.report.html_report import hash_text
+
+    digest = "0123456789abcdef" * 4
+    html = str(hash_text(digest))
+    assert html.replace("<wbr>", "") == digest and html.count("<wbr>") == 7

@@ -8,7 +8,7 @@ from decimal import ROUND_HALF_UP, Decimal
 from pathlib import Path
 
 import jinja2
-from markupsafe import Markup
+from markupsafe import Markup, escape
 
 from ..errors import clean_text
 from ..resources import data_dir
@@ -56,7 +56,16 @@ def environment() -> jinja2.Environment:
         lstrip_blocks=True,
     )
     env.filters["fmt"] = fmt
+    env.filters["hash"] = hash_text
     return env
+
+
+def hash_text(digest: str) -> Markup:
+    """A hex digest with a line-break opportunity every 8 characters (``<wbr>``): it wraps in a narrow
+    column like ``word-break: break-all`` would, at a fraction of the PDF layout's cost (break-all makes
+    every character a break candidate), and copies out of the PDF without any inserted character."""
+    text = str(escape(digest))
+    return Markup("<wbr>".join(text[i:i + 8] for i in range(0, len(text), 8)))
 
 
 def figure_set(result: AssessmentResult, artefacts: dict, plan) -> dict[str, dict[str, Markup]]:
