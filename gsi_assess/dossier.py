@@ -112,8 +112,8 @@ class RoadLoad(Strict):
 
 
 class Gear(Strict):
-    ratio: float = Field(gt=0, description="Gearbox ratio: engine speed / gearbox output speed [-], "
-                                           "e.g. 3.45 for a first gear.")
+    ratio: float = Field(ge=0.05, le=100, description="Gearbox ratio: engine speed / gearbox output speed [-], "
+                                                      "e.g. 3.45 for a first gear; 0.05 to 100.")
 
 
 class FullLoadSection(Strict):
@@ -236,7 +236,8 @@ class VehicleSection(Strict):
     road_load: RoadLoad = Field(description="Road-load coefficients.")
     wheel_radius_m: float = Field(gt=0.1, lt=1.0, description="Dynamic rolling radius of the driven wheels [m].")
     gears: list[Gear] = Field(min_length=1, description="Forward gears, 1st first.")
-    final_drive_ratio: float = Field(gt=0, description="Final-drive ratio: gearbox output / wheel speed [-].")
+    final_drive_ratio: float = Field(ge=0.05, le=100, description="Final-drive ratio: gearbox output / wheel "
+                                                                  "speed [-]; 0.05 to 100.")
     engine: EngineSection = Field(description="Engine speeds and full-load curve.")
     fuel: FuelSection = Field(description="Fuel.")
     gtr15: Gtr15Section | None = Field(None, description="Data for the GTR 15 (WLTP) gear-shift baseline.")

@@ -207,7 +207,21 @@ def confine(value: str, *, base: str | Path, field: str, document: str | Path, w
                         hint="keep input files in the dossier's folder tree (the authority may allow more "
                              "folders with --allow-dir)")
     check_regular(resolved, what=f"{what} {shown}", kind=kind, field=field, document=document, line=line)
+    _check_embeddable(resolved, root, what=f"{what} {shown}", field=field, document=document, line=line)
     return resolved
+
+
+def _check_embeddable(resolved: Path, root: Path, **where) -> None:
+    """The signed report embeds every input under its path relative to the dossier: a name the report
+    could not carry (``<``, ``:``, a control character…) is refused now, not after the computation."""
+    from .signing.pdf import check_attachment_name  # the rule of the report's attachment names
+
+    name = resolved.relative_to(root).as_posix() if resolved.is_relative_to(root) else resolved.name
+    problem = check_attachment_name(name)
+    if problem:
+        raise UserError(f"{where['what']}: its name cannot be embedded in the signed report ({problem})",
+                        file=where["document"], field=where["field"], line=where["line"],
+                        hint="rename the file without < > : \" | ? * \\ or control characters")
 
 
 def is_pattern(value: str) -> bool:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import math
 from contextvars import ContextVar
 from dataclasses import dataclass, field
 from typing import Iterator, Mapping
@@ -147,6 +148,8 @@ def check(name: str, estimate: int | float, what: str) -> str | None:
 
 def format_number(value: int | float) -> str:
     """A count or estimate for messages: thousands separated, huge ones in scientific notation."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return "beyond 1e308"
     if isinstance(value, float) and not value.is_integer() and abs(value) < 1000:
         return f"{value:.3g}"
     value = int(value)

@@ -7,6 +7,8 @@ A dossier is untrusted input, so the models that validate it are strict:
 * **no coercion** — ``true`` is not a number (``hz: true``), ``"12"`` is neither a number
   nor ``12`` a text, ``3.0`` is not a whole number (pydantic's strict mode; a whole
   number is accepted where a float is expected);
+* **ordinary magnitudes** — no number beyond ±1e9 (:data:`MAX_MAGNITUDE`), so that the
+  arithmetic on it stays finite;
 * **no unknown fields** (a misspelt field is an error, not silently ignored) and **frozen**
   instances.
 
@@ -23,16 +25,39 @@ from __future__ import annotations
 import datetime as dt
 from typing import Annotated, Any
 
-from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Strict
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Strict, field_validator
 
 from . import limits as _limits
 from .errors import unsafe_characters
+
+
+MAX_MAGNITUDE = 1e9
+"""Largest magnitude a number of a dossier may have. Far beyond any quantity of a vehicle or a test in
+the units of the trade (kg, N, rpm, g/s, km/h), and small enough that products and squares of such
+numbers stay finite: 1e308 kg would make forces infinite and results NaN."""
+
+
+def _beyond(value: Any) -> bool:
+    return isinstance(value, float) and abs(value) > MAX_MAGNITUDE
 
 
 class ParamsModel(BaseModel):
     """Strict, finite, frozen, closed: the base of every model that validates dossier content."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+    @field_validator("*", mode="after")
+    @classmethod
+    def _ordinary_magnitude(cls, value: Any) -> Any:
+        """No number beyond ±:data:`MAX_MAGNITUDE`, alone or in a list."""
+        if _beyond(value):
+            raise ValueError(f"{value:g} is beyond ±{MAX_MAGNITUDE:g}, larger than any quantity this field can take")
+        if isinstance(value, list):
+            for i, item in enumerate(value):
+                if _beyond(item):
+                    raise ValueError(f"item {i} ({item:g}) is beyond ±{MAX_MAGNITUDE:g}, larger than any quantity "
+                                     f"this field can take")
+        return value
 
     def estimated_work(self, setting) -> list:
         """The work these parameters will cost, estimated before anything runs.

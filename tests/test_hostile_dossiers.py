@@ -19,40 +19,43 @@ import pytest
 from gsi_assess.cli import main
 
 PEAK_RSS_BOUND_MB = 400
-"""Documented bound on the peak resident memory of a run that refuses a hostile dossier [MB]."""
-
+"""Documented bound on the peak resident memory of a run that refuses a hostile dossier [MB]
+(README, *Untrusted dossiers*)."""
 
 _MEASURED = """
-import sys
+import contextlib, io, json, sys
 from gsi_assess.cli import main
-try:
-    code = main(sys.argv[2:])
-finally:
-    with open("/proc/self/status") as status:
-        peak_kb = next(line.split()[1] for line in status if line.startswith("VmHWM:"))
-    with open(sys.argv[1], "w") as handle:
-        handle.write(peak_kb)
-sys.exit(code)
+results = []
+for argv in json.loads(sys.argv[2]):
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        code = main(argv)
+    results.append({"code": code, "err": err.getvalue()})
+with open("/proc/self/status") as status:
+    peak_kb = next(line.split()[1] for line in status if line.startswith("VmHWM:"))
+with open(sys.argv[1], "w") as handle:
+    json.dump({"results": results, "peak_kb": float(peak_kb)}, handle)
 """
-"""The child reports the high-water mark of its own memory (VmHWM). Not ``ru_maxrss``: Linux carries
-a process's peak over ``exec``, so a child forked from a large pytest process would report the
-parent's size, not its own."""
+"""Runs each command line in turn in one fresh interpreter, then reports the exit codes, the messages
+and the high-water mark of its own memory (VmHWM). Not ``ru_maxrss``: Linux carries a process's
+peak over ``exec``, so a child forked from a large pytest process would report the parent's size."""
 
 
-def run_isolated(args: list[str], cwd: Path) -> tuple[int, str, float]:
-    """Run ``gsi-assess ARGS`` in a fresh interpreter: (exit code, stderr, peak RSS [MB]).
+def run_isolated(commands: list[list[str]], cwd: Path) -> tuple[list[dict], float]:
+    """Run ``gsi-assess ARGS`` for each of ``commands`` in one fresh interpreter: ([{code, err}], peak
+    RSS [MB] over all of them). The timeout only stops a hang from stalling the suite; nothing here
+    asserts on time."""
+    import json
 
-    The child reports its own peak resident set size when it ends (:data:`_MEASURED`). The timeout only stops a
-    hang from stalling the suite; nothing here asserts on time."""
-    rss_file = cwd / ".peak-rss"
+    report = cwd / ".isolated.json"
     try:
-        proc = subprocess.run([sys.executable, "-c", _MEASURED, str(rss_file), *args], cwd=cwd,
-                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, timeout=300)
+        subprocess.run([sys.executable, "-c", _MEASURED, str(report), json.dumps(commands)], cwd=cwd,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=600, check=True)
     except subprocess.TimeoutExpired:
-        pytest.fail(f"gsi-assess {' '.join(args)} did not finish")
-    peak_kb = float(rss_file.read_text())
-    rss_file.unlink()
-    return proc.returncode, proc.stderr.decode("utf-8", errors="replace"), peak_kb / 1024.0
+        pytest.fail("the hostile dossiers did not finish")
+    data = json.loads(report.read_text())
+    report.unlink()
+    return data["results"], data["peak_kb"] / 1024.0
 
 
 def _single_error(err: str) -> str:
@@ -62,24 +65,23 @@ def _single_error(err: str) -> str:
     return lines[0]
 
 
-def test_a_fifo_given_as_the_dossier_is_refused_without_hanging(tmp_path):
-    os.mkfifo(tmp_path / "dossier.yaml")
-    code, err, peak_mb = run_isolated(["validate", "dossier.yaml"], tmp_path)
-    assert code == 2
-    assert "FIFO" in _single_error(err)
-    assert peak_mb < PEAK_RSS_BOUND_MB
+_PKI: list[Path] = []
+
+
+@pytest.fixture(scope="module", autouse=True)
+def authority_pki(tmp_path_factory):
+    """The authority's TEST key, made once: a run checks the key before computing, so a dossier asking
+    for report.pdf needs one to reach the errors found later; made beforehand, so that the only line
+    on stderr is the error."""
+    from gsi_assess.signing.keys import create_test_pki
+
+    _PKI[:] = [create_test_pki(tmp_path_factory.mktemp("authority") / "test-pki").outdir]
+    yield _PKI[0]
 
 
 def _run_bad(path: Path, capsys, *extra: str) -> str:
     out_dir = path.parent / "OUT"
-    # The authority's TEST key, so that errors found while computing are reached (the key is checked first);
-    # made beforehand, so that the only line on stderr is the error.
-    from gsi_assess.signing.keys import create_test_pki
-
-    pki = path.parent / "authority-test-pki"
-    if not pki.exists():
-        create_test_pki(pki)
-    code = main([str(path), "-o", str(out_dir), "--test-pki", str(pki), *extra])
+    code = main([str(path), "-o", str(out_dir), "--test-pki", str(_PKI[0]), *extra])
     err = capsys.readouterr().err
     assert code == 2, err
     assert not out_dir.exists()
@@ -315,3 +317,86 @@ def test_allow_dir_on_the_command_line(nested_example, capsys):
     assert main(["validate", str(path)]) == 2
     assert "outside the dossier's folder" in capsys.readouterr().err
     assert main(["validate", str(path), "--allow-dir", str(shared)]) == 0
+
+
+# ------------------------------------------------ what would exhaust or hang a run
+BOMB_LINES = (["model:", "  backend: quadratic", "  a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
+              + [f"  a{k}: &a{k} [{', '.join([f'*a{k - 1}'] * 10)}]" for k in range(1, 9)])
+"""A billion-laughs alias bomb in a plugin section's extra fields (10⁹ strings expanded)."""
+
+
+def _heavy_corpus(root: Path, inline: dict, pki: Path) -> dict[str, tuple[list[str], str]]:
+    """Hostile dossiers that once took gigabytes, minutes or forever: name → (command, expected text)."""
+    import yaml
+
+    def dossier(name: str, data: dict | str) -> str:
+        folder = root / name
+        folder.mkdir()
+        text = data if isinstance(data, str) else yaml.safe_dump(data, sort_keys=False)
+        (folder / "dossier.yaml").write_text(text, encoding="utf-8")
+        return str(folder / "dossier.yaml")
+
+    def run(path: str) -> list[str]:
+        return [path, "-o", str(Path(path).parent / "OUT"), "--test-pki", str(pki)]
+
+    base = yaml.safe_dump(inline, sort_keys=False)
+    cases = {}
+    fifo = root / "fifo" / "dossier.yaml"
+    fifo.parent.mkdir()
+    os.mkfifo(fifo)
+    cases["a FIFO as the dossier"] = (run(str(fifo)), "FIFO")
+    big = dossier("50 MB dossier", base)
+    with open(big, "a", encoding="utf-8") as handle:
+        handle.write(("# " + "x" * 1000 + "\n") * 50_000)
+    cases["a 50 MB dossier"] = (run(big), "yaml_file_bytes")
+    cases["an alias bomb in a plugin section"] = (
+        run(dossier("bomb", base.replace("model:\n", "\n".join(BOMB_LINES) + "\n", 1).replace(
+            "  backend: quadratic\n", "", 1))), "yaml_nodes")
+    points = 10**6
+    curve = base.replace("  engine:\n", "  engine:\n    full_load:\n      speed_rpm: [" + ", ".join(
+        str(800 + k) for k in range(points)) + "]\n      torque_Nm: [" + ", ".join(["200"] * points) + "]\n", 1)
+    curve = curve.replace("    full_load:\n      speed_rpm:", "    full_load_given:\n      speed_rpm:", 2).replace(
+        "    full_load_given:\n", "    full_load:\n", 1)  # the inline curve replaces the plugin's
+    cases["an inline full-load curve of 10⁶ points"] = (run(dossier("curve", curve)), "yaml_file_bytes")
+    deep = dossier("deep", base + "remarks_deep: " + "[" * 5000 + "]" * 5000 + "\n")
+    cases["nesting 5000 deep"] = (run(deep), "nesting")
+    cases["a 1 MB schedule name"] = (run(dossier("long name", _set(inline, "schedules[1].name", "A" * 1_000_000))),
+                                     "text_chars")
+    cases["5 000 schedules"] = (run(dossier("schedules", _set(inline, "schedules", [
+        {"name": f"S{i}", "strategy": "r83"} for i in range(5000)]))), "the number of schedules")
+    cases["300 cycles"] = (run(dossier("cycles", _set(inline, "cycles", [
+        {"name": "nedc_automatic", "label": f"c{i}"} for i in range(300)]))), "the number of cycles")
+    cases["grid step_rpm 1e-9"] = (run(dossier("step", _set(inline, "search[0].step_rpm", 1e-9))), "grid_schedules")
+    cases["fine_step_kmh 1e-6"] = (run(dossier("fine", _set(inline, "search[0].fine_step_kmh", 1e-6))),
+                                   "grid_thresholds")
+    trip_dossier = _set(inline, "cycles", inline["cycles"] + [{"name": "csv", "file": "trip.csv", "baseline": "STD"}])
+    path = dossier("10⁷-row trip", trip_dossier)
+    (Path(path).parent / "trip.csv").write_bytes(b"time_s,speed_kmh\n" + b"0,0\n" * 10**7)
+    cases["a 10⁷-row trip"] = (run(path), "data_file_lines")
+    recording = _set(inline, "model", {"backend": "ramp_calibration", "recordings": ["dyno/*.csv"]})
+    path = dossier("10⁷-row recording", recording)
+    (Path(path).parent / "dyno").mkdir()
+    with open(Path(path).parent / "dyno" / "ramp.csv", "wb") as handle:  # 10⁷ rows of 13 bytes, as its size
+        handle.write(b"time_s,gear,speed_kmh,force_N,fuel_g_s\n")
+        handle.truncate(13 * 10**7)
+    cases["a 10⁷-row recording"] = (run(path), "data_file_bytes")
+    return cases
+
+
+def test_dossiers_that_would_exhaust_memory_or_hang_are_refused_within_the_memory_bound(
+        tmp_path, inline_dossier, authority_pki):
+    cases = _heavy_corpus(tmp_path, inline_dossier, authority_pki)
+    results, peak_mb = run_isolated([command for command, _ in cases.values()], tmp_path)
+    for (name, (command, expected)), result in zip(cases.items(), results):
+        assert result["code"] == 2, (name, result["err"][-2000:])
+        message = _single_error(result["err"])
+        assert expected in message, (name, message)
+        assert len(message) < 1500, (name, message[:200])
+        assert not (Path(command[0]).parent / "OUT").exists(), name
+    assert peak_mb < PEAK_RSS_BOUND_MB, f"peak RSS {peak_mb:.0f} MB"
+
+
+def test_a_file_name_the_signed_report_cannot_embed_is_refused_before_computing(example_copy, capsys):
+    shutil.copy(TRIP, example_copy.parent / "x<y>.csv")
+    message = _validate_bad(_with_trip(example_copy, "x<y>.csv"), capsys)
+    assert "cycles[0].file" in message and "cannot be embedded" in message

@@ -49,3 +49,14 @@ def test_html_rendering_strips_control_and_bidi_characters():
     html = template.render(name=BIDI + ANSI, remark="two\nlines <b>")
     assert "\u202e" not in html and "\x1b" not in html
     assert "two\nlines &lt;b&gt;" in html  # newlines kept in free text, markup still escaped
+
+
+def test_a_dollar_in_a_figure_label_is_text_not_mathtext():
+    from gsi_assess.report import figures
+
+    plt = figures._pyplot()
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1], label="T$\\frac{1}{$x^{")  # unbalanced mathtext: a parse error if parsed
+    ax.legend()
+    svg = figures.to_svg(fig)
+    assert "frac" in svg  # drawn as the characters it is

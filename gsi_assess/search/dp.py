@@ -44,7 +44,7 @@ class DpParams(ParamsModel):
 
     def estimated_work(self, setting) -> list[WorkItem]:
         """States of the forward pass: intervals × gears × dwell steps (two int16 predecessors each)."""
-        dwell = max(1, int(round(self.min_dwell_s / setting.dt_s)))
+        dwell = max(1.0, float(np.round(self.min_dwell_s / setting.dt_s)))  # a float: the ratio may overflow
         return [WorkItem("dp_states", float(setting.intervals) * setting.gear_count * dwell,
                          f"{count(setting.intervals)} intervals × {setting.gear_count} gears × {count(dwell)} "
                          f"dwell steps", field=f"{setting.field}.min_dwell_s")]

@@ -75,18 +75,19 @@ class GridParams(ParamsModel):
         the coarse and fine grids (one pass over the cycle each) and the neighbouring-pair reserve tables."""
         switches = setting.gear_count - 1
         per_gear = float(np.floor((self.below_rpm + self.above_rpm) / self.step_rpm + 1e-9) + 1)
+        schedules = per_gear ** switches if per_gear < 1e300 ** (1 / max(switches, 1)) else float("inf")
         fine = 0.0
         if self.fine_step_kmh:
             span_rpm = self.below_rpm + self.above_rpm
             fine = sum(span_rpm / setting.rpm_per_kmh[k + 1] / self.fine_step_kmh + 2 for k in range(switches))
         where = setting.field
         return [
-            WorkItem("grid_schedules", per_gear ** switches,
+            WorkItem("grid_schedules", schedules,
                      f"{count(per_gear)} candidates per gear ^ {switches} gear switches", field=f"{where}.step_rpm"),
             WorkItem("grid_thresholds", per_gear * switches + fine,
                      f"{count(per_gear * switches)} coarse + {count(fine)} fine-grid candidate speeds",
                      field=f"{where}.fine_step_kmh" if fine > per_gear * switches else f"{where}.step_rpm"),
-            WorkItem("evaluation_samples", per_gear * per_gear * max(switches - 1, 0) * setting.intervals,
+            WorkItem("evaluation_samples", min(per_gear, 1e100) ** 2 * max(switches - 1, 0) * setting.intervals,
                      f"{count(per_gear)}² candidate pairs × {max(switches - 1, 0)} gears × "
                      f"{count(setting.intervals)} intervals", field=f"{where}.step_rpm"),
         ]
