@@ -214,7 +214,7 @@ def confine(value: str, *, base: str | Path, field: str, document: str | Path, w
 def _check_embeddable(resolved: Path, root: Path, **where) -> None:
     """The signed report embeds every input under its path relative to the dossier: a name the report
     could not carry (``<``, ``:``, a control character…) is refused now, not after the computation."""
-    from .signing.pdf import check_attachment_name  # the rule of the report's attachment names
+    from .signing.manifest import check_attachment_name  # the rule of the report's attachment names
 
     name = resolved.relative_to(root).as_posix() if resolved.is_relative_to(root) else resolved.name
     problem = check_attachment_name(name)
