@@ -80,6 +80,12 @@ class Limits:
     evaluation_samples: int = _limit(2_000_000_000, "schedule × intervals", "Schedules a search evaluates × "
                                      "intervals of its cycle (a genetic search's evaluations, a grid's "
                                      "neighbouring-threshold reserve tables).")
+    # ------------------------------------------------------------- batch members
+    dossier_seconds: int = _limit(1_800, "s", "Wall-clock time one dossier of a batch may take (its own process is "
+                                  "stopped then, and the dossier recorded as failed with this limit).")
+    dossier_memory_mb: int = _limit(6_144, "MiB", "Address space one dossier of a batch may use (RLIMIT_AS of its own "
+                                    "process; beyond it allocations fail and the dossier is recorded as failed "
+                                    "with this limit).")
 
     def replace(self, values: Mapping[str, int]) -> "Limits":
         """A copy with ``values`` (limit name → value) applied; unknown names and non-positive values refused."""

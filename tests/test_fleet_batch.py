@@ -225,7 +225,8 @@ def test_internal_errors_are_recorded_not_raised(tmp_path, monkeypatch):
         raise RuntimeError("kaput")
 
     monkeypatch.setattr(gsi_assess.pipeline, "run_assessment", boom)
-    report = assess_dossier(DossierTask(key="x", dossier=str(tmp_path / "x.yaml"), outdir=str(tmp_path / "o")))
+    report = assess_dossier(DossierTask(key="x", dossier=str(tmp_path / "x.yaml"), outdir=str(tmp_path / "o"),
+                                        isolated=False))  # in this process, where the monkeypatch holds
     assert report["status"] == "failed" and report["error_kind"] == "internal"
     assert report["error"] == "internal error: RuntimeError: kaput"
     assert "Traceback" in report["traceback"]

@@ -295,6 +295,7 @@ def _from_report(item: BatchItem, outdir: Path, report: dict, reason: str | None
 
 def run_batch(inputs: list[str | Path] | BatchInput, *, outdir: str | Path | None = None, client=None,
               scheduler: str | None = None, workers: int | None = None, force: bool = False,
+              dashboard: str | None = None,
               progress: Any = sys.stderr, settings=None) -> BatchOutcome:
     """Assess many dossiers on Dask and write the fleet outputs.
 
@@ -305,6 +306,7 @@ def run_batch(inputs: list[str | Path] | BatchInput, *, outdir: str | Path | Non
         (an existing cluster) or for a new ``LocalCluster`` of ``workers`` processes (default:
         one per core).
     :param force: run every dossier, even those whose outputs are up to date.
+    :param dashboard: address for the local cluster's Dask dashboard (none by default).
     :param progress: a :class:`~gsi_assess.progress.Reporter` (a bar over the dossiers), a stream for one
         line per dossier, or None (quiet).
     :param settings: the authority's :class:`~gsi_assess.settings.AuthoritySettings` (signing key for
@@ -327,7 +329,8 @@ def run_batch(inputs: list[str | Path] | BatchInput, *, outdir: str | Path | Non
             meter.say(f"ignored {path} (not a dossier)")
         with reporter.step("assess dossiers", total=len(batch.items), unit="dossiers") as task:
             meter.task = task
-            outcomes, cluster = _assess_all(batch, out, force, client, scheduler, workers, meter, settings_data)
+            outcomes, cluster = _assess_all(batch, out, force, client, scheduler, workers, meter, settings_data,
+                                            dashboard)
 
         ordered = [outcomes[item.key] for item in batch.items]
         summary = build_summary(batch, ordered)
@@ -343,7 +346,7 @@ def run_batch(inputs: list[str | Path] | BatchInput, *, outdir: str | Path | Non
 
 
 def _assess_all(batch: BatchInput, out: Path, force: bool, client, scheduler, workers, meter: Progress,
-                settings_data: dict | None) -> tuple[dict[str, "DossierOutcome"], str]:
+                settings_data: dict | None, dashboard: str | None = None) -> tuple[dict[str, "DossierOutcome"], str]:
     """Skip the dossiers that are up to date, run the others on Dask; their outcomes and the cluster used."""
     outcomes: dict[str, DossierOutcome] = {}
     todo: list[tuple[BatchItem, Path, str | None]] = []
@@ -366,7 +369,7 @@ def _assess_all(batch: BatchInput, out: Path, force: bool, client, scheduler, wo
             cluster = describe(client)
             _run_on(client, todo, outcomes, meter, len(batch.items) - len(todo), settings_data)
         else:
-            with dask_client(scheduler, workers=workers) as own:
+            with dask_client(scheduler, workers=workers, dashboard=dashboard) as own:
                 cluster = describe(own)
                 _run_on(own, todo, outcomes, meter, len(batch.items) - len(todo), settings_data)
     else:
@@ -374,7 +377,11 @@ def _assess_all(batch: BatchInput, out: Path, force: bool, client, scheduler, wo
     return outcomes, cluster
 
 
-def _run_on(client, todo, outcomes: dict, meter: Progress, skipped: int, settings: dict | None) -> None:
+def _run_on(client, todo, outcomes: dict, meter: Progress, skipped: int, settings: dict | None,
+            isolated: bool = True) -> None:
+    from .redact import redact, secret_values
+
+    secrets = secret_values()
     from distributed import as_completed
 
     from .cluster import describe
@@ -383,7 +390,8 @@ def _run_on(client, todo, outcomes: dict, meter: Progress, skipped: int, setting
     futures = {}
     for item, target, reason in todo:
         target.parent.mkdir(parents=True, exist_ok=True)
-        task = DossierTask(key=item.key, dossier=str(item.dossier), outdir=str(target), settings=settings)
+        task = DossierTask(key=item.key, dossier=str(item.dossier), outdir=str(target), settings=settings,
+                           isolated=isolated)
         future = client.submit(assess_dossier, task, pure=False, key=f"gsi-assess-{item.key}-{uuid.uuid4().hex}")
         futures[future] = (item, target, reason)
     for future in as_completed(list(futures), loop=client.loop):
@@ -397,6 +405,6 @@ def _run_on(client, todo, outcomes: dict, meter: Progress, skipped: int, setting
             report = {"status": "failed", "error_kind": kind, "error": message}
         finally:
             future.release()
-        d = _from_report(item, target, report, reason)
+        d = _from_report(item, target, redact(report, secrets), reason)
         outcomes[item.key] = d
         meter.finished(d)

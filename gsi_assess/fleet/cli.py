@@ -42,6 +42,8 @@ def register_cli(subparsers) -> None:
     p.add_argument("--workers", type=int, default=None, metavar="N",
                    help="local worker processes (default: one per core); ignored with --scheduler")
     p.add_argument("--force", action="store_true", help="re-run every dossier, even those up to date")
+    p.add_argument("--dashboard", metavar="ADDRESS", default=None,
+                   help="start the local cluster's Dask dashboard at ADDRESS, e.g. :8787 (default: none)")
     from ..settings_cli import add_arguments as add_settings_arguments
 
     add_settings_arguments(p)
@@ -56,7 +58,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers must be at least 1, got {args.workers}")
     outcome = run_batch(args.inputs, outdir=args.output, scheduler=args.scheduler, workers=args.workers,
-                        force=args.force, progress=args.progress, settings=from_args(args))
+                        force=args.force, dashboard=args.dashboard, progress=args.progress, settings=from_args(args))
     s = outcome.summary
     for st in s.stats:
         weighted = "registration-weighted" if s.weighted else "mean (unweighted)"

@@ -45,11 +45,15 @@ def worker_count(client) -> int:
 
 @contextlib.contextmanager
 def dask_client(scheduler: str | None = None, *, workers: int | None = None, processes: bool = True,
-                threads_per_worker: int = 1, connect_timeout_s: float = DEFAULT_CONNECT_TIMEOUT_S) -> Iterator:
+                threads_per_worker: int = 1, connect_timeout_s: float = DEFAULT_CONNECT_TIMEOUT_S,
+                dashboard: str | None = None) -> Iterator:
     """A ``distributed.Client``: connected to ``scheduler``, or to a new ``LocalCluster``.
 
     :param workers: local workers (default: one per core); ignored with ``scheduler``.
     :param processes: local workers as processes (default) or threads in this process.
+    :param dashboard: address of the local cluster's dashboard (e.g. ``:8787``); by default none is
+        started, and the scheduler's HTTP endpoint takes a free port (never the fixed 8787 another
+        program may hold: "Port 8787 is already in use").
     :raises UserError: if the scheduler cannot be reached, or has no worker, within ``connect_timeout_s``.
     """
     try:
@@ -83,8 +87,11 @@ def dask_client(scheduler: str | None = None, *, workers: int | None = None, pro
     if n < 1:
         raise UserError(f"--workers must be at least 1, got {n}")
     with dask.config.set(LOCAL_WORKER_CONFIG):
+        http = {"dashboard": False, "dashboard_address": ":0"} if dashboard is None else {
+            "dashboard": True, "dashboard_address": dashboard}
         cluster = LocalCluster(n_workers=n, threads_per_worker=threads_per_worker, processes=processes,
-                               dashboard_address=None, silence_logs=logging.ERROR)
+                               dashboard_address=http["dashboard_address"], silence_logs=logging.ERROR,
+                               scheduler_kwargs=http)
     try:
         client = Client(cluster, set_as_default=False)
         try:

@@ -54,7 +54,13 @@ class DossierTask:
     outdir: str
     settings: dict | None = None
     """The authority's settings (:class:`~gsi_assess.settings.AuthoritySettings` as JSON data, absolute
-    paths), for dossiers that ask for a signed report."""
+    paths): resource limits, allowed folders, and the signing key for dossiers that ask for a signed report."""
+    isolated: bool = True
+    """Run the dossier in a process of its own under the batch limits (:mod:`.isolation`)."""
+    seconds: int | None = None
+    """Time limit of the dossier [s] (default: the settings' ``dossier_seconds``)."""
+    memory_mb: int | None = None
+    """Address-space limit of the dossier's process [MiB] (default: the settings' ``dossier_memory_mb``)."""
 
 
 @functools.lru_cache(maxsize=1)
@@ -168,7 +174,33 @@ def error_text(exc: BaseException) -> tuple[str, str]:
 
 
 def assess_dossier(task: DossierTask) -> dict[str, Any]:
-    """Assess one dossier into its output folder; return ``{key, status, error, …}``, never raise.
+    """The Dask task: assess one dossier, in its own limited process unless ``task.isolated`` is false.
+
+    The report (see :func:`assess_here`) is redacted of this worker's environment values
+    (:mod:`.redact`) before it leaves the worker.
+    """
+    from .redact import redact, secret_values
+
+    passphrase = None
+    signing = (task.settings or {}).get("signing") or {}
+    if signing.get("passphrase_env") and not signing.get("test_pki"):
+        import os
+
+        passphrase = os.environ.get(signing["passphrase_env"])
+    if task.isolated:
+        from ..limits import DEFAULT
+        from .isolation import run_isolated
+
+        limits = DEFAULT.replace((task.settings or {}).get("limits") or {})
+        report = run_isolated(task, seconds=task.seconds or limits.dossier_seconds,
+                              memory_mb=task.memory_mb or limits.dossier_memory_mb, passphrase=passphrase)
+    else:
+        report = assess_here(task)
+    return redact(report, secret_values(extra=(passphrase,) if passphrase else ()))
+
+
+def assess_here(task: DossierTask) -> dict[str, Any]:
+    """Assess one dossier into its output folder in this process; return ``{key, status, error, …}``, never raise.
 
     ``status`` is ``"ok"`` or ``"failed"``; a successful report carries ``identity``, ``rows``
     (:func:`summary_rows`), ``files`` and ``seconds``; a failed one ``error_kind`` (``user`` or
