@@ -43,9 +43,9 @@ def hostile_fleet(tmp_path_factory):
         (folder / "dossiers" / f"{key}.yaml").write_text(yaml.safe_dump(dossier, sort_keys=False), encoding="utf-8")
         doc["dossiers"].append({"dossier": f"dossiers/{key}.yaml", "registrations": 100, "id": key})
 
-    # Four grids of 43 million schedules each, within the limits this authority set: a minute of work.
-    add("too-long", dict(base, search=[{"strategy": "grid", "step_rpm": 10, "above_rpm": 400, "below_rpm": 400,
-                                        "chosen_name": f"OPT{i}"} for i in range(4)]))
+    # A grid of 181^4 = 1.07 billion schedules, within the limits this authority set: minutes of work.
+    add("too-long", dict(base, search=[{"strategy": "grid", "step_rpm": 5, "above_rpm": 450, "below_rpm": 450,
+                                        "chosen_name": "OPT"}]))
     # A 13.9-hour recorded trip (the cycle_samples limit): a few hundred MB more than a NEDC run.
     t = np.arange(0.0, 49_990.0)
     speed = np.clip(60.0 + 50.0 * np.sin(t / 300.0), 0.0, None)
@@ -69,7 +69,7 @@ def hostile_run(hostile_fleet, tmp_path_factory):
     # Per-dossier limits for the test: a good dossier needs about 2 s and 200 MiB of address space. The
     # authority allows large grids, so that the long-working dossier passes resolution and meets the time limit.
     settings.write_text("format: gsi-assess-authority-settings\nformat_version: 1\n"
-                        "limits: {dossier_seconds: 15, dossier_memory_mb: 380, grid_schedules: 200000000}\n",
+                        "limits: {dossier_seconds: 15, dossier_memory_mb: 380, grid_schedules: 2000000000}\n",
                         encoding="utf-8")
     saved = {k: os.environ.get(k) for k in PLANTED}
     os.environ.update(PLANTED)
