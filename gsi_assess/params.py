@@ -74,6 +74,8 @@ class ParamsModel(BaseModel):
 def _check_name(value: str) -> str:
     if not value.strip():
         raise ValueError("a name must not be blank")
+    if value != value.strip():
+        raise ValueError("a name must not start or end with spaces (two names would look the same)")
     bad = unsafe_characters(value)
     if bad:
         raise ValueError(f"a name must not contain control or formatting characters (found {bad[0]!r})")
@@ -85,7 +87,7 @@ def _check_name(value: str) -> str:
 
 Name = Annotated[str, AfterValidator(_check_name)]
 """A name shown in tables, figures and on the console (a schedule name, a cycle label): not blank, no
-control or bidi characters, at most ``name_chars`` characters (:mod:`gsi_assess.limits`)."""
+spaces around it, no control or bidi characters, at most ``name_chars`` characters (:mod:`gsi_assess.limits`)."""
 
 Date = Annotated[dt.date, Strict(False)]
 """A date written ISO 8601 (``2026-12-12``): YAML dates are read as text, so this parses text."""

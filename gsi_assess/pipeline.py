@@ -23,6 +23,7 @@ from . import __version__
 from .context import RunContext
 from .driver.assess import assess_driver_response, resolve_driver_model
 from .dossier import LoadedDossier, VehicleSection, _loc, load_dossier
+from .consistency import check_fuel_rates
 from .errors import UserError
 from .workload import Workload, estimate_work
 from .inputfiles import allowed_dirs, allowing
@@ -171,10 +172,14 @@ def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> P
         priced.append((where, params, None))
         with progress.step(f"vehicle model ({name})" if where == "model" else f"comparison model ({name})"):
             if from_dossier:
-                return name, backend.build(params, vehicle, ctx.at(where))
-            # files named by the vehicle plugin's own model section live in its package, not the dossier's folder
-            with allowing([*allowed_dirs(), _package_dir(registry.entry("vehicle", d.vehicle).spec.load)]):
-                return name, backend.build(params, vehicle, ctx.at(where))
+                built = backend.build(params, vehicle, ctx.at(where))
+            else:  # files named by the vehicle plugin's own model section live in its package, not the dossier's
+                with allowing([*allowed_dirs(), _package_dir(registry.entry("vehicle", d.vehicle).spec.load)]):
+                    built = backend.build(params, vehicle, ctx.at(where))
+        check_fuel_rates(built, vehicle, error=lambda message, hint: ctx.error(
+            message if from_dossier else f"{message} (the model of vehicle plugin {d.vehicle!r})",
+            field=where if from_dossier else "vehicle", hint=hint))
+        return name, built
 
     backend_name, model = build_model(model_data, "model")
 

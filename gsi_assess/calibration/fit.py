@@ -25,11 +25,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from ..errors import UserError
 from ..models.quadratic import QuadraticModel, coefficients_from_si, design_matrix
 from ..models.validity import LeverageRegion, ValiditySection, surface_domain, validity_document
+from ..params import ParamsModel
 from ..units import G_PER_KG, KMH_PER_M_S, RPM_PER_RAD_S
 from .recording import RampTest, check_against_vehicle
 from .selection import DROP_REASONS, FALLING, RISING, SelectionSettings, TestSelection, averaged_points, \
@@ -49,10 +50,9 @@ FULL_LOAD_MERGE_RPM = 25.0
 """Full-load points from different tests closer than this in engine speed are averaged [rpm]."""
 
 
-class FitSettings(BaseModel):
+class FitSettings(ParamsModel):
     """When a gear has enough usable data to be fitted; a gear short of any of these is refused."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
     min_setpoints: int = Field(3, ge=3, description="Speed set-points with enough usable data a gear needs "
                                "(at least 3: the surface is quadratic in road speed).")
     min_samples_per_setpoint: int = Field(50, ge=1, description="Usable samples a speed set-point needs to "

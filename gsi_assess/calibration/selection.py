@@ -28,8 +28,9 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
+from ..params import ParamsModel
 from ..units import KMH_PER_M_S
 from .recording import RampTest
 
@@ -50,10 +51,9 @@ MIN_BIN_SAMPLES = 3
 """A force bin is averaged only when each ramp has at least this many samples in it."""
 
 
-class SelectionSettings(BaseModel):
+class SelectionSettings(ParamsModel):
     """Which samples of a pedal-ramp test are used (study section 2.1); defaults are the study's values."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
     pedal_min_pct: float = Field(25.0, ge=0, lt=100, description="Samples at or below this pedal position are "
                                  "not used: no positive tractive force there [%] (study: above 25 %).")
     pedal_saturation_pct: float = Field(70.0, gt=0, le=100, description="Samples at or above this pedal position "
