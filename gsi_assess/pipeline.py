@@ -281,11 +281,14 @@ def _refuse_cold_start_without_a_model(plan: Plan) -> None:
                 hint="simulate start: hot (the study's procedure), or use a model backend with a cold-start model")
 
 
-def cold_start_fuel(cold, fields, gears: np.ndarray) -> np.ndarray:
-    """Fuel rates [kg/s] (schedules, intervals) of gear sequences run from a cold start."""
+def cold_start_fuel(cold, fields, gears: np.ndarray, conditions=None) -> np.ndarray:
+    """Fuel rates [kg/s] (schedules, intervals) of gear sequences run from a cold start (default: a 25 °C soak)."""
+    from .models.base import ColdStartConditions
+
+    conditions = conditions or ColdStartConditions(soak_temperature_c=25.0, ambient_temperature_c=25.0)
     out = np.empty(gears.shape)
     for k, sequence in enumerate(gears):
-        rates = np.asarray(cold.fuel_rate_kg_s(trace(fields, sequence), fields.dt_s), dtype=float)
+        rates = np.asarray(cold.fuel_rate_kg_s(trace(fields, sequence), fields.dt_s, conditions), dtype=float)
         if rates.shape != (fields.intervals,) or not np.all(np.isfinite(rates)) or (rates < 0).any():
             raise TypeError("the model's cold_start.fuel_rate_kg_s must return one finite, non-negative fuel "
                             f"rate per interval ({fields.intervals}), got shape {rates.shape}")

@@ -41,7 +41,7 @@ def test_cold_start_is_refused_by_a_run_before_anything_is_written(example_copy,
 class WarmUp:
     """A toy warm-up: fuel × (1 + 0.3·exp(−t/200 s)), the kind of shape a cold start has."""
 
-    def fuel_rate_kg_s(self, trace, dt_s):
+    def fuel_rate_kg_s(self, trace, dt_s, conditions):
         return trace["fuel_rate_kg_s"] * (1.0 + 0.3 * np.exp(-trace["time_s"] / 200.0))
 
     def describe(self):

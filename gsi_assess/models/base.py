@@ -17,6 +17,7 @@ offer *capabilities*, attributes the pipeline looks for by name and uses where p
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Mapping, Protocol, runtime_checkable
 
 import numpy as np
@@ -48,6 +49,16 @@ class VehicleModel(Protocol):
         ...
 
 
+@dataclass(frozen=True)
+class ColdStartConditions:
+    """The test conditions of a cold start (a dossier's ``cycles[i]``): R83 soaks the vehicle at 20–30 °C."""
+
+    soak_temperature_c: float
+    """Temperature of the engine, oil and coolant when the run starts [°C]."""
+    ambient_temperature_c: float
+    """Temperature of the test cell during the run [°C]."""
+
+
 @runtime_checkable
 class ColdStartModel(Protocol):
     """The ``cold_start`` capability: a model of the engine's warm-up after a cold start.
@@ -58,9 +69,21 @@ class ColdStartModel(Protocol):
     that schedule's warm-engine trace. A warm-up depends on the history of the run
     (the heat the engine has released so far), so it is evaluated per schedule,
     not per gear.
+
+    Optional, used where present (:class:`gsi_assess.cold_start.MapColdStart` has them all):
+
+    ``warm_up(trace, dt_s, conditions)``
+        the whole run as a :class:`gsi_assess.thermal.WarmUp` (temperatures, heat flows): results
+        and report then carry the temperature trace and the energy balance;
+    ``check(conditions)``
+        raises ``ValueError`` for conditions the model cannot simulate (refused at validation);
+    ``fitted(trace, dt_s, conditions, phase_index, phase_names, targets, method)``
+        ``(fitted model, fit report)``: the warm-up fitted to measured cold/hot fuel ratios of the
+        run whose warm trace is given (a dossier's ``cycles[i].warmup_fit``).
     """
 
-    def fuel_rate_kg_s(self, trace: Mapping[str, np.ndarray], dt_s: float) -> np.ndarray:
+    def fuel_rate_kg_s(self, trace: Mapping[str, np.ndarray], dt_s: float,
+                       conditions: ColdStartConditions) -> np.ndarray:
         """Fuel rate [kg/s] of every interval of one schedule's run from a cold start.
 
         :param trace: the schedule's warm-engine trace, one value per interval
@@ -69,6 +92,7 @@ class ColdStartModel(Protocol):
             ``engine_speed_rad_s`` [rad/s], ``torque_nm`` (net engine torque [N·m]),
             ``fuel_rate_kg_s`` (warm engine [kg/s]) and ``reserve_nm`` [N·m].
         :param dt_s: interval length [s].
+        :param conditions: soak and test-cell temperatures.
         :returns: an array like ``trace["fuel_rate_kg_s"]`` [kg/s], never negative.
         """
         ...
