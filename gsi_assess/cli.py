@@ -38,7 +38,8 @@ def cmd_run(args) -> int:
     result = outcome.result
     safe = clean_text  # names come from the dossier: no control or bidi character reaches the terminal
     for key, cycle in result.cycles.items():
-        print(safe(f"{cycle.name} ({cycle.hz:g} Hz, {cycle.start} start), baseline {cycle.baseline}:"))
+        named = cycle.name if key == cycle.name else f"{key} ({cycle.name})"
+        print(safe(f"{named} ({cycle.hz:g} Hz, {cycle.start} start), baseline {cycle.baseline}:"))
         for s in cycle.schedules.values():
             flag = "" if s.meets_constraints else "   [" + "; ".join(s.constraint_violations) + "]"
             print(safe(f"  {s.name:>8}  {s.fuel_g['total']:8.1f} g  {s.fuel_l_per_100km['total']:5.2f} l/100 km  "

@@ -24,6 +24,7 @@ from pydantic import ConfigDict, Discriminator, Field, Tag, field_validator, mod
 
 from . import limits as _limits
 from .driver.settings import DriverResponseSection
+from .cold_start import WarmUpFitSection
 from .errors import UserError
 from .inputfiles import confine
 from .params import Date, Name, NotBool, ParamsModel
@@ -333,6 +334,14 @@ class CycleEntry(Strict):
                                                              "engine, the study's procedure) or 'cold', which needs "
                                                              "a model backend with a cold-start model (a warm-engine "
                                                              "model is refused; study section 3.2).")
+    soak_temperature_C: float | None = Field(None, ge=-40, le=130, description="start: cold: engine, oil and "
+                                             "coolant temperature at the start [°C]; default 25 (R83 soaks at "
+                                             "20–30 °C; the study's test cell was at 25 °C).")
+    ambient_temperature_C: float | None = Field(None, ge=-40, le=60, description="start: cold: test-cell "
+                                                "temperature during the run [°C]; default: the soak temperature.")
+    warmup_fit: WarmUpFitSection | None = Field(None, description="start: cold: measured cold- and hot-start "
+                                                "fuel of this cycle's baseline, to fit the model's warm-up to "
+                                                "(or to compare with).")
 
 
 class Constraints(Strict):

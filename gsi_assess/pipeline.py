@@ -27,6 +27,7 @@ from .consistency import check_fuel_rates
 from .errors import UserError
 from .workload import Workload, estimate_work
 from .inputfiles import allowed_dirs, allowing
+from .cold_start import check_cold_start_cycles, cold_start_result, prepare_cold_start
 from .models.base import COLD_START_LIMITATION, cold_start_model
 from .models.validity import validity_domain
 from .plugins import Registry, build_registry
@@ -206,6 +207,7 @@ def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> P
         if entry.file is not None:
             loaded.resolve_path(entry.file, field=f"{where}.file")  # checked now, read when the cycle runs
         plan.cycles.append((entry, registry.entry("cycle", entry.name, field=f"{where}.name", file=file), where))
+    check_cold_start_cycles(plan, lambda index: [ph.name for ph in _cycle_phases(plan, index)])
 
     for i, selector in enumerate(d.schedules):
         where = f"schedules[{i}]"
@@ -281,25 +283,32 @@ def _refuse_cold_start_without_a_model(plan: Plan) -> None:
                 hint="simulate start: hot (the study's procedure), or use a model backend with a cold-start model")
 
 
-def cold_start_fuel(cold, fields, gears: np.ndarray, conditions=None) -> np.ndarray:
-    """Fuel rates [kg/s] (schedules, intervals) of gear sequences run from a cold start (default: a 25 °C soak)."""
-    from .models.base import ColdStartConditions
+def fuel_kg_by_phase(rates_kg_s: np.ndarray, fields) -> np.ndarray:
+    """Fuel [kg] per schedule and phase of fuel rates (schedules, intervals) [kg/s], summed as
+    :func:`~gsi_assess.simulate.evaluate` sums (so equal rates give equal fuel, bit for bit)."""
+    fuel = np.atleast_2d(rates_kg_s) * fields.dt_s
+    return np.stack([fuel[:, fields.phase_index == j].sum(axis=1) for j in range(int(fields.phase_index.max()) + 1)],
+                    axis=1)
 
-    conditions = conditions or ColdStartConditions(soak_temperature_c=25.0, ambient_temperature_c=25.0)
-    out = np.empty(gears.shape)
-    for k, sequence in enumerate(gears):
-        rates = np.asarray(cold.fuel_rate_kg_s(trace(fields, sequence), fields.dt_s, conditions), dtype=float)
-        if rates.shape != (fields.intervals,) or not np.all(np.isfinite(rates)) or (rates < 0).any():
-            raise TypeError("the model's cold_start.fuel_rate_kg_s must return one finite, non-negative fuel "
-                            f"rate per interval ({fields.intervals}), got shape {rates.shape}")
-        out[k] = rates
-    return out
+
+def cold_start_fuel(cold, fields, gears: np.ndarray) -> np.ndarray:
+    """Fuel rates [kg/s] (schedules, intervals) of gear sequences run from a cold start.
+
+    :param cold: the cycle's :class:`~gsi_assess.cold_start.ColdStartRun` (``Prepared.cold``).
+    """
+    return cold.simulate(fields, gears)[0]
 
 
 def _package_dir(function) -> Path:
     """Folder of the package that defines ``function`` (a plugin's data files are shipped there)."""
     module = sys.modules[function.__module__]
     return Path(module.__file__).resolve().parent
+
+
+def _cycle_phases(plan: Plan, index: int):
+    """Phases of the dossier's cycle ``index`` (a recorded trip is read for them)."""
+    entry, cycle_entry, _ = plan.cycles[index]
+    return load_cycle_of(plan, index)[0].phases if entry.name == "csv" else _phases_of(cycle_entry)
 
 
 def _phases_of(cycle_entry):
@@ -323,6 +332,8 @@ class Prepared:
     baseline_name: str = ""
     repairs: list = field(default_factory=list)
     """Repairs applied to a recorded trip."""
+    cold: Any = None
+    """The cycle's cold start (:class:`~gsi_assess.cold_start.ColdStartRun`), for start: cold."""
 
 
 def load_cycle_of(plan: Plan, index: int):
@@ -369,8 +380,11 @@ def prepare_cycle(plan: Plan, index: int) -> Prepared:
         raise plan.context.error(f"the baseline {baseline_name!r} cannot be used on {cycle_key(entry)}: {exc}",
                                  field=f"{where}.baseline",
                                  hint="give this cycle its own baseline, e.g. a typical_driver or gtr15 schedule")
+    cold = None
+    if entry.start == "cold" and cold_start_model(plan.model) is not None:
+        cold = prepare_cold_start(plan, entry, where, fields, baseline.gear)
     return Prepared(entry=entry, cycle=cycle, fields=fields, baseline=baseline, baseline_name=baseline_name,
-                    repairs=repairs)
+                    repairs=repairs, cold=cold)
 
 
 def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[CycleResult, dict]:
@@ -403,13 +417,16 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
     names = [n for n, *_ in all_schedules]
     gears = np.stack([sequences[n].gear for n in names])
     batch = evaluate(fields, gears)
-    cold = cold_start_model(plan.model) if entry.start == "cold" else None
-    cold_rates = None
+    cold = prepared.cold
+    cold_rates = hot_by_phase = warm_ups = None
     if cold is not None:
-        cold_rates = cold_start_fuel(cold, fields, gears)
-        by_phase = np.stack([cold_rates[:, fields.phase_index == j].sum(axis=1) * fields.dt_s
-                             for j in range(len(cycle.phases))], axis=1)
+        cold_rates, warm_ups = cold.simulate(fields, gears)
+        by_phase = fuel_kg_by_phase(cold_rates, fields)
+        hot_by_phase = batch.fuel_kg_by_phase
         batch = dataclasses.replace(batch, fuel_kg_by_phase=by_phase)
+        if bound is not None:  # a DP bound of the warm engine bounds no cold-start fuel
+            cold.notes.append("the DP bound is of the warm engine: no optimality gaps on a cold start")
+            bound = None
     cols = np.arange(fields.intervals)[None, :]
     shares = domain_shares(fields, gears, cold_rates if cold_rates is not None else fields.fuel_rate_kg_s[gears, cols])
     phases = cycle.phases
@@ -480,6 +497,8 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
         phases=[PhaseInfo(**p) for p in summary["phases"]], baseline=baseline_name, schedules=results,
         dp_bound_g=None if bound is None else bound[0].fuel_g,
         not_applicable=not_applicable, repairs=list(prepared.repairs),
+        cold_start=None if cold is None else cold_start_result(cold, fields, names, baseline_name, hot_by_phase,
+                                                               batch.fuel_kg_by_phase, warm_ups, gears),
     )
     traces = {n: trace(fields, sequences[n].gear) for n in names}
     if cold_rates is not None:

@@ -68,6 +68,8 @@ PRECISIONS: tuple[Precision, ...] = (
     Precision("N_per_kmh", "N/(km/h)", 6, why="road-load coefficient F1"),
     Precision("N_per_kmh2", "N/(km/h)²", 8, why="road-load coefficient F2 (about 0.03)"),
     Precision("kW", "kW", 3, why="powers (to 1 W)"),
+    Precision("C", "°C", 3, why="engine and test-cell temperatures; a thermostat holds the coolant within a few K"),
+    Precision("J", "J", 1, why="heat over a run (megajoules over a Type 1 test)"),
     Precision("p_value", "", significant=4, why="t-test p-values: four significant digits"),
 )
 """Every unit results.json rounds by, keyed by how field names end."""
@@ -75,7 +77,8 @@ PRECISIONS: tuple[Precision, ...] = (
 _BY_UNIT = {p.unit: p for p in PRECISIONS}
 _WHOLE_NAMES = {"seconds", "p_value"}
 """Field names that are a unit (or a quantity of fixed precision) in themselves."""
-_UNIT_TOKENS = {"g", "km", "s", "kg", "h", "l", "per", "100km", "pct", "kmh", "kmh2", "m", "rpm", "Nm", "N", "kW"}
+_UNIT_TOKENS = {"g", "km", "s", "kg", "h", "l", "per", "100km", "pct", "kmh", "kmh2", "m", "rpm", "Nm", "N", "kW", "C",
+                "J"}
 """Words that may form the unit at the end of a field name."""
 
 

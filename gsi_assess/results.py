@@ -143,6 +143,46 @@ class PhaseInfo(Out):
     distance_km: float = Field(description="Distance of the phase [km].")
 
 
+class ColdStartSchedule(Out):
+    hot_fuel_g: dict[str, float] = Field(description="The same schedule with a warm engine (hot start), per phase "
+                                                     "and 'total' [g].")
+    cold_start_penalty_g: dict[str, float] = Field(description="Cold-start fuel − hot-start fuel, per phase and "
+                                                               "'total' [g].")
+    cold_start_penalty_pct: dict[str, float] = Field(description="Cold-start penalty over the hot-start fuel, per "
+                                                                 "phase and 'total' [%].")
+    hot_saving_pct: dict[str, float] = Field(description="The schedule's saving against the baseline with a warm "
+                                                         "engine, per phase and 'total' [%] (the cold-start saving "
+                                                         "is the schedule's saving_pct).")
+    never_warm_fuel_g: dict[str, float] | None = Field(None, description="Bound: the fuel of an engine that stayed "
+                                                       "at its soak temperature all run, per phase and 'total' [g].")
+    end_temperature_C: dict[str, float] | None = Field(None, description="Engine temperature at the end of each "
+                                                                         "phase [°C].")
+    time_to_hot_map_s: float | None = Field(None, description="Time until the engine first reaches the hot map's "
+                                                              "temperature [s]; None: it does not.")
+    time_to_thermostat_s: float | None = Field(None, description="Time until the thermostat first opens [s]; "
+                                                                 "None: it does not.")
+    energy_balance: dict[str, float] | None = Field(None, description="Heat into the engine, stored in it, lost to "
+                                                    "the test cell and rejected by the radiator over the run, and "
+                                                    "the residual in − stored − rejected [J].")
+
+
+class ColdStartResult(Out):
+    soak_temperature_C: float = Field(description="Engine temperature at the start [°C].")
+    ambient_temperature_C: float = Field(description="Test-cell temperature during the run [°C].")
+    model: dict = Field(description="The cold-start model as used on this cycle (fitted, if warmup_fit asked).")
+    warmup_fit: dict | None = Field(None, description="How the warm-up was fitted to measured cold/hot ratios: "
+                                    "method, target ratios, heat capacity [J/K] and cold excess scale before and "
+                                    "after with their modelled ratios, the total ratios a heat capacity alone can "
+                                    "reach.")
+    measured: dict | None = Field(None, description="The measured cold- and hot-start fuel of the baseline given "
+                                                    "in the dossier [g], their ratios and the modelled ones.")
+    schedules: dict[str, ColdStartSchedule] = Field(description="Per schedule reported on the cycle.")
+    temperature_trace: dict | None = Field(None, description="Engine temperature every 5 s from the start: "
+                                                             "time_s [s] and temperature_C per schedule [°C].")
+    notes: list[str] = Field(default_factory=list, description="What limits these figures, e.g. a soak outside "
+                                                               "R83's range.")
+
+
 class CycleResult(Out):
     name: str = Field(description="Registered cycle name.")
     description: str
@@ -162,6 +202,8 @@ class CycleResult(Out):
     not_applicable: dict[str, str] = Field(default_factory=dict, description="Schedules left out on this cycle, "
                                                                              "with the reason.")
     repairs: list[str] = Field(default_factory=list, description="Repairs applied to a recorded trip.")
+    cold_start: ColdStartResult | None = Field(None, description="A cold start (start: cold): hot-start fuel, "
+                                                                 "penalty and temperatures of every schedule.")
 
 
 SearchResult = Annotated[Union[GridSearchResult, GeneticSearchResult, DpBoundResult, GsiSearchResult],

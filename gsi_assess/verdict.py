@@ -93,8 +93,7 @@ def _status(name, s, definition) -> BaselineStatus:
 def _r83_reference(plan, prepared, key, cycle_result, judged, legal_reading: str, baseline_name: str):
     """The judged schedule against the other reading of an R83 baseline, simulated on this cycle."""
     from .builtins.strategies import R83_READINGS, R83Schedule
-    from .pipeline import cold_start_fuel, constraint_violations
-    from .models.base import cold_start_model
+    from .pipeline import cold_start_fuel, constraint_violations, fuel_kg_by_phase
     from .simulate import evaluate
 
     other = "speeds" if legal_reading == "times" else "times"
@@ -105,11 +104,9 @@ def _r83_reference(plan, prepared, key, cycle_result, judged, legal_reading: str
     sequence = schedule.gears(p.cycle, ctx)
     batch = evaluate(fields, sequence.gear[None, :])
     fuel_by_phase = batch.fuel_kg_by_phase[0]
-    cold = cold_start_model(plan.model) if p.entry.start == "cold" else None
+    cold = p.cold
     if cold is not None:
-        rates = cold_start_fuel(cold, fields, sequence.gear[None, :])[0]
-        fuel_by_phase = np.array([rates[fields.phase_index == j].sum() * fields.dt_s
-                                  for j in range(len(p.cycle.phases))])
+        fuel_by_phase = fuel_kg_by_phase(cold_start_fuel(cold, fields, sequence.gear[None, :]), fields)[0]
     keys = [ph.name for ph in p.cycle.phases] + ["total"]
     fuel_g = dict(zip(keys, [float(x) * G_PER_KG for x in fuel_by_phase] + [float(fuel_by_phase.sum()) * G_PER_KG]))
     post = batch.min_post_upshift_speed_rad_s[0]

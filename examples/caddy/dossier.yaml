@@ -33,6 +33,32 @@ cycles:
   - name: nedc_automatic   # the study drives the automatic-transmission trace
     hz: 10                 # the study simulates at 10 Hz
     start: hot
+  # The Type 1 test proper: a cold start after an R83 soak (20-30 C; the study's cell: 25 C), with the
+  # plugin's thermal model and measured cold map, parameters as documented (no fit). The study's measured
+  # cold and hot STD (Berlingo, Tables 4, 5 and 7) are given only to be reported beside the model's.
+  - name: nedc_automatic
+    label: nedc_cold
+    hz: 10
+    start: cold
+    soak_temperature_C: 25
+    warmup_fit:
+      fit: none
+      measured_cold_fuel_g: {part1: 229.8, part2: 264.3, total: 494.1}
+      measured_hot_fuel_g: {part1: 195.7, part2: 249.8, total: 445.5}
+      source: "study Tables 4, 5 and 7: Citroen Berlingo 1.6 HDi 90, STD (another engine of this class)"
+  # The same cold start with the size of the cold penalty fitted so that STD's cold/hot ratio is the
+  # study's measured 494.1 / 445.5 g: this engine if it started as far from warm as the study's did (the
+  # heat capacity alone cannot reach that ratio with this cold map; results.json says how far it gets).
+  - name: nedc_automatic
+    label: nedc_cold_fitted
+    hz: 10
+    start: cold
+    soak_temperature_C: 25
+    warmup_fit:
+      fit: cold_excess
+      measured_cold_fuel_g: {part1: 229.8, part2: 264.3, total: 494.1}
+      measured_hot_fuel_g: {part1: 195.7, part2: 249.8, total: 445.5}
+      source: "study Tables 4, 5 and 7: Citroen Berlingo 1.6 HDi 90, STD (another engine of this class)"
 
 baseline: STD
 gsi_schedule: C

@@ -20,6 +20,7 @@ from gsi_assess import hookimpl
 from gsi_assess.calibration.fit import CalibrationRefused, FitSettings, calibrate
 from gsi_assess.calibration.recording import all_tests, read_recording
 from gsi_assess.calibration.selection import SelectionSettings
+from gsi_assess.cold_start import ColdStartSection
 from gsi_assess.errors import UserError
 from gsi_assess.specs import ModelBackendSpec
 from gsi_assess.units import G_PER_KG
@@ -44,6 +45,9 @@ class LookupParams(BaseModel):
     idle_fuel_g_s: float | None = Field(None, gt=0, description="Fuel rate at idle [g/s]; default: the map at idle "
                                                                 "speed and zero torque.")
     source: str = Field("", description="Where the map comes from (default: its first '#' line).")
+    cold_start: ColdStartSection | None = Field(None, description="A measured map of the cold engine and a thermal "
+                                                "model, for start: cold (gsi_assess/thermal.py); without it the "
+                                                "model is of a warm engine only.")
 
     @model_validator(mode="after")
     def _efficiency_with_brake_maps(self):
@@ -74,8 +78,22 @@ def build_lookup(params: LookupParams, vehicle, context):
                                    span_rpm=span)
     idle = None if params.idle_fuel_g_s is None else params.idle_fuel_g_s / G_PER_KG
     source = params.source or (fuel_map.provenance[0] if fuel_map.provenance else f"fuel map {params.file}")
+    cold = None
+    if params.cold_start is not None:
+        from gsi_assess.cold_start import build_map_cold_start
+
+        def cold_model(cold_map, path):
+            # The cold engine idles on its own map's idle fuelling.
+            check_map_covers(cold_map, vehicle, idle_from_map=True, source=str(path))
+            return LookupModel.for_vehicle(cold_map, vehicle, full_load=full_load, source=str(path),
+                                           driveline_efficiency=params.driveline_efficiency,
+                                           map_file=params.cold_start.cold_map_file)
+
+        cold = build_map_cold_start(params.cold_start, vehicle, context, where=where, read_map=read_fuel_map,
+                                    make_model=cold_model, driveline_efficiency=params.driveline_efficiency)
     return LookupModel.for_vehicle(fuel_map, vehicle, idle_fuel_rate_kg_s=idle, full_load=full_load, source=source,
-                                   driveline_efficiency=params.driveline_efficiency, map_file=params.file)
+                                   driveline_efficiency=params.driveline_efficiency, map_file=params.file,
+                                   cold_start=cold)
 
 
 class RampCalibrationParams(BaseModel):

@@ -28,6 +28,7 @@ itself, so the map's values beyond full load matter only for those flagged sampl
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 from pathlib import Path
 
 import numpy as np
@@ -298,6 +299,9 @@ class LookupModel:
     """For a map in brake (crankshaft) torque: net torque / brake torque [-]; None for a net-torque map."""
     map_file: str | None = None
     """The file the map was read from (named in plausibility warnings), if any."""
+    cold_start: Any = None
+    """The ``cold_start`` capability (:class:`gsi_assess.cold_start.MapColdStart`) when the backend was given
+    a cold map and a thermal model; None: a warm engine only."""
     backend: str = "lookup"
     _interp: RegularGridInterpolator = field(init=False, repr=False, compare=False)
 
@@ -307,7 +311,8 @@ class LookupModel:
     @classmethod
     def for_vehicle(cls, fuel_map: FuelMap, vehicle, *, idle_fuel_rate_kg_s: float | None = None,
                     full_load: FullLoadCurve | None = None, source: str = "",
-                    driveline_efficiency: float | None = None, map_file: str | None = None) -> "LookupModel":
+                    driveline_efficiency: float | None = None, map_file: str | None = None,
+                    cold_start: Any = None) -> "LookupModel":
         """The model of ``vehicle`` with ``fuel_map``; idle fuelling default: the map at idle speed, zero torque.
 
         :param full_load: on the map's torque basis (brake torque when ``driveline_efficiency`` is given).
@@ -321,7 +326,7 @@ class LookupModel:
                                                             for g in range(1, vehicle.gear_count + 1)),
                    wheel_radius_m=vehicle.wheel_radius_m, idle_fuel_rate_kg_s=idle_fuel_rate_kg_s,
                    full_load=full_load if full_load is not None else vehicle.full_load, source=source,
-                   driveline_efficiency=driveline_efficiency, map_file=map_file)
+                   driveline_efficiency=driveline_efficiency, map_file=map_file, cold_start=cold_start)
 
     def map_torque_nm(self, net_torque_nm) -> np.ndarray:
         """The map's torque coordinate [N·m] for a net engine torque [N·m]: itself, or brake torque T/η."""

@@ -90,6 +90,12 @@ def figure_set(result: AssessmentResult, artefacts: dict, plan) -> dict[str, dic
             "fuel": svg_img(figures.fuel_bar_figure(cycle_result.schedules, cycle.phases), "fuel per phase"),
             "window": window,
         }
+        if cycle_result.cold_start is not None and cycle_result.cold_start.temperature_trace:
+            from .cold_start_figures import temperature_figure
+
+            shown = [n for n in compare if n in cycle_result.cold_start.temperature_trace["temperature_C"]]
+            out[key]["temperature"] = svg_img(temperature_figure(cycle_result.cold_start, cycle.phases, shown),
+                                              "engine temperature")
     if len(result.cycles) > 1:
         out["_cross"] = {"figure": svg_img(figures.cross_cycle_figure(result.cycles, cross_cycle_names(result)),
                                         "savings per cycle")}

@@ -11,8 +11,8 @@ from gsi_assess import hookimpl
 from gsi_assess.specs import VehicleSpec
 
 PACKAGE = "gsi_assess_caddy_tdi"
-MODEL_FILE_FIELDS = ("file", "full_load_file")
-"""Fields of model.yaml that name one of the plugin's data files."""
+MODEL_FILE_FIELDS = ("file", "full_load_file", "cold_map_file")
+"""Fields of model.yaml (and of its cold_start section) that name one of the plugin's data files."""
 
 
 def resource(name: str) -> Path:
@@ -27,9 +27,10 @@ def _read(name: str) -> dict:
 def load_caddy() -> dict:
     """Vehicle and model sections, in dossier format; the model's data files resolved inside the package."""
     model = _read("model.yaml")
-    for key in MODEL_FILE_FIELDS:
-        if key in model:
-            model[key] = str(resource(model[key]))
+    for section in (model, model.get("cold_start") or {}):
+        for key in MODEL_FILE_FIELDS:
+            if key in section:
+                section[key] = str(resource(section[key]))
     return {"vehicle": _read("vehicle.yaml"), "model": model}
 
 
