@@ -19,9 +19,11 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import subprocess
+import time
 from pathlib import Path
 
-from _common import EXAMPLE_DOSSIER, emit, python, run_child
+from _common import EXAMPLE_DOSSIER, emit, python
 
 HEAVY = ("matplotlib", "weasyprint", "dask", "distributed", "pymoo", "pyhanko", "scipy.stats", "pandas", "pyarrow")
 
@@ -51,9 +53,19 @@ def commands(dossier: Path) -> dict[str, list[str]]:
     }
 
 
+def wall_s(argv: list[str]) -> float:
+    """Wall time of one ``python -m gsi_assess ARGV`` process (its output discarded: ``schema`` prints
+    more than a pipe holds)."""
+    start = time.perf_counter()
+    subprocess.run([python(), "-m", "gsi_assess", *argv], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                   check=True)
+    return time.perf_counter() - start
+
+
 def heavy_imports(argv: list[str]) -> list[str]:
-    out = run_child([python(), "-c", PROBE.format(heavy=HEAVY, argv=argv)])
-    line = next((x for x in out["stderr"].splitlines() if x.startswith("HEAVY=")), "HEAVY=?")
+    out = subprocess.run([python(), "-c", PROBE.format(heavy=HEAVY, argv=argv)], stdout=subprocess.DEVNULL,
+                         stderr=subprocess.PIPE, text=True, check=False)
+    line = next((x for x in out.stderr.splitlines() if x.startswith("HEAVY=")), "HEAVY=?")
     return [m for m in line[len("HEAVY="):].split(",") if m]
 
 
@@ -64,11 +76,11 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     cmds = commands(args.dossier)
     for cmd in cmds.values():  # warm the file cache once; not counted
-        run_child([python(), "-m", "gsi_assess", *cmd])
+        wall_s(cmd)
     times: dict[str, list[float]] = {name: [] for name in cmds}
     for _ in range(max(1, args.repeat)):
         for name, cmd in cmds.items():
-            times[name].append(run_child([python(), "-m", "gsi_assess", *cmd])["wall_s"])
+            times[name].append(wall_s(cmd))
     for name, cmd in cmds.items():
         t = times[name]
         emit({"bench": f"cli {name}", "runs": len(t), "median_s": round(statistics.median(t), 3),
