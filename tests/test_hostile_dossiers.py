@@ -403,3 +403,13 @@ def test_a_file_name_the_signed_report_cannot_embed_is_refused_before_computing(
     shutil.copy(TRIP, example_copy.parent / "x<y>.csv")
     message = _validate_bad(_with_trip(example_copy, "x<y>.csv"), capsys)
     assert "cycles[0].file" in message and "cannot be embedded" in message
+
+
+def test_allowed_folders_from_the_settings_file_resolve_against_it(nested_example, capsys):
+    shared = nested_example.parent.parent / "shared-trips"
+    shared.mkdir()
+    shutil.copy(TRIP, shared / "trip.csv")
+    settings = nested_example.parent.parent / "authority.yaml"
+    settings.write_text("format: gsi-assess-authority-settings\nformat_version: 1\nallowed_dirs: [shared-trips]\n")
+    path = _with_trip(nested_example, str(shared / "trip.csv"))
+    assert main(["validate", str(path), "--settings", str(settings)]) == 0

@@ -52,13 +52,16 @@ def register_cli(subparsers) -> None:
 
 def cmd_batch(args: argparse.Namespace) -> int:
     from ..errors import UserError
+    from ..settings import applied
     from ..settings_cli import from_args
     from .batch import run_batch
 
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers must be at least 1, got {args.workers}")
-    outcome = run_batch(args.inputs, outdir=args.output, scheduler=args.scheduler, workers=args.workers,
-                        force=args.force, dashboard=args.dashboard, progress=args.progress, settings=from_args(args))
+    settings = from_args(args)
+    with applied(settings):  # the fleet file and dossiers read here obey the authority's limits too
+        outcome = run_batch(args.inputs, outdir=args.output, scheduler=args.scheduler, workers=args.workers,
+                            force=args.force, dashboard=args.dashboard, progress=args.progress, settings=settings)
     s = outcome.summary
     for st in s.stats:
         weighted = "registration-weighted" if s.weighted else "mean (unweighted)"
