@@ -122,6 +122,13 @@ def _run(argv, env, cwd) -> tuple[float, float]:
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
+def _signing_args(tree: Path, work: Path) -> list[str]:
+    """``--test-pki DIR`` where the tree's command line has it (the signing key is the authority's, not the
+    dossier's); older trees sign with the dossier's test_pki."""
+    cli = (tree / "gsi_assess" / "cli.py").read_text(encoding="utf-8")
+    return ["--test-pki", str(work / "test-pki")] if "--test-pki" in cli else []
+
+
 def bench_example(repeat: int, compare: str | None) -> None:
     work = Path(tempfile.mkdtemp(prefix="bench-uncertainty-"))
     try:
@@ -132,20 +139,25 @@ def bench_example(repeat: int, compare: str | None) -> None:
         d["uncertainty"] = {"enabled": False}
         d["driver_response"] = {"enabled": False}
         off.write_text(yaml.safe_dump(d, sort_keys=False))
-        variants = {"intervals and drivers on": (on, None), "both off": (off, None)}
+        variants = {"intervals and drivers on": (on, REPO), "both off": (off, REPO)}
         if compare:
-            variants["compare tree"] = (on, compare)
+            # The other tree runs its own example dossier (an older one may not know the new sections).
+            tree = Path(compare).resolve()
+            shutil.copytree(tree / "examples" / "berlingo", work / "compare",
+                            ignore=shutil.ignore_patterns("gsi-out", "OUT*", "keys"))
+            variants["compare tree (its own example)"] = (work / "compare" / "dossier.yaml", tree)
         exe = [sys.executable, "-m", "gsi_assess"]
         results = {k: ([], []) for k in variants}
         for i in range(repeat):
-            for name, (dossier, tree) in variants.items():
+            for k, (name, (dossier, tree)) in enumerate(variants.items()):
                 env = dict(os.environ)
-                env["PYTHONPATH"] = tree if tree else str(REPO)
-                wall, cpu = _run(exe + [str(dossier), "-o", str(work / f"out-{i}-{len(name)}")], env, work)
+                env["PYTHONPATH"] = str(tree)
+                argv = exe + [str(dossier), "-o", str(work / f"out-{i}-{k}")] + _signing_args(Path(tree), work)
+                wall, cpu = _run(argv, env, work)
                 results[name][0].append(wall)
                 results[name][1].append(cpu)
         for name, (wall, cpu) in results.items():
-            emit({"bench": "example_run", "variant": name, "tree": variants[name][1] or str(REPO),
+            emit({"bench": "example_run", "variant": name, "tree": str(variants[name][1]),
                   "wall_s": stats(wall), "cpu_s": stats(cpu)})
     finally:
         shutil.rmtree(work, ignore_errors=True)
