@@ -6,9 +6,10 @@ fallback gear elsewhere is
     fuel[d, phase] = fuel_fallback[phase] + Σ_i follows[d, i] · (rate_advice[i] − rate_fallback[i]) · dt,
 
 one matrix product per block of drivers, over the intervals where advice and fallback differ
-(elsewhere the difference is 0). The fuel rates are the cycle's per-gear decomposition, so a
-driver costs a few multiply-adds per advised interval: thousands of drivers per cycle take a
-fraction of a second.
+(elsewhere the difference is 0); the fuel rates are the cycle's per-gear decomposition. A driver
+model that describes each driver by the interval from which they follow each advice segment to its
+end (``switches()``, as the built-ins do) is evaluated from cumulative sums instead: a few
+operations per driver and segment, so 100 000 drivers on the 10 Hz NEDC take well under a second.
 
 The real-world saving of a driver is against the same driver without the indicator (the
 fallback): 0 for a driver who never follows, the schedule's saving against the fallback for one
