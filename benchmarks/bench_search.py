@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from gsi_assess.builtins.models import QuadraticParams, build_quadratic
+from gsi_assess.builtins.quadratic_backend import QuadraticParams, build_quadratic
 from gsi_assess.dossier import VehicleSection
 from gsi_assess.nedc import nedc_automatic, nedc_manual
 from gsi_assess.plugins import build_registry

@@ -57,7 +57,8 @@ def bench_step(repeat: int, replicates: list[int]) -> None:
 
     registry = build_registry()
     plan = resolve(load_dossier(EXAMPLE), registry)
-    result, artefacts = compute(plan)
+    computation = compute(plan)
+    result, artefacts = computation.result, computation.cycles
     cycles = result.cycles
     times: dict[int, list[float]] = {r: [] for r in replicates}
     d = plan.loaded.dossier
@@ -87,7 +88,7 @@ def bench_drivers(repeat: int) -> None:
     plan = resolve(load_dossier(EXAMPLE), build_registry())
     result, artefacts = compute(plan)
     art = artefacts["nedc_automatic"]
-    fields, seq = art["fields"], art["sequences"]
+    fields, seq = art.fields, art.sequences
     situation = advice_situation(np.arange(fields.intervals) * fields.dt_s, fields.dt_s, fields.speed_m_s,
                                  seq["C"], seq["STD"])
     sim = DriverSimulation(fields, situation)

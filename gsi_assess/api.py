@@ -63,8 +63,8 @@ class Assessment:
 
         if progress is not None:
             self.plan.context.progress = progress
-        result, artefacts = compute(self.plan)
-        return Results(result=result, artefacts=artefacts)
+        computation = compute(self.plan)
+        return Results(result=computation.result, artefacts=computation.cycles)
 
 
 def load(dossier: str | Path, *, registry=None, progress=SILENT) -> Assessment:
@@ -185,7 +185,7 @@ class Results:
         for key in keys:
             if key not in self.artefacts:
                 raise UserError(f"no cycle {key!r} in these results", hint=f"cycles: {', '.join(self.artefacts)}")
-            traces = self.artefacts[key]["traces"]
+            traces = self.artefacts[key].traces
             wanted = schedules if schedules is not None else list(traces)
             for name in wanted:
                 if name not in traces:

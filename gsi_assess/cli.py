@@ -68,7 +68,7 @@ def cmd_validate(args) -> int:
     with applied(from_args(args)), args.progress.step("resolve dossier"):
         loaded = load_dossier(args.dossier)
         plan = resolve(loaded, _registry(), progress=args.progress)
-    files = [p for _, _, p in plan.context.inputs]
+    files = [source.path for source in plan.context.inputs]
     print(clean_text(f"{loaded.path}: valid dossier (format version {loaded.dossier.format_version}); "
           f"{len(plan.schedules)} schedules, {len(plan.cycles)} cycle(s), {len(files)} further input file(s) checked"))
     print("estimated work (limits of this run):")
@@ -82,24 +82,34 @@ def cmd_validate(args) -> int:
 
 
 def cmd_plugins(args) -> int:
-    from .plugins import KIND_LABELS
+    from .contract import KINDS
 
     registry = _registry()
     records = registry.as_records()
+    clashes = [{"kind": k, "name": n, "qualified_names": [e.qualified_name for e in found],
+                "distributions": [f"{e.provider.distribution} {e.provider.version}" for e in found]}
+               for k, n, found in registry.clashes()]
+    broken = [{"plugin": b.provider.plugin, "distribution": b.provider.distribution, "version": b.provider.version,
+               "reasons": list(b.reasons)} for b in registry.broken]
     if args.json:
-        print(json.dumps(records, indent=2))
+        print(json.dumps({"items": records, "clashes": clashes, "broken": broken}, indent=2))
         return EXIT_OK
-    for kind, label in KIND_LABELS.items():
-        rows = [r for r in records if r["kind"] == kind]
-        print(f"{_plural(label)} ({len(rows)}):")
+    for kind in KINDS:
+        rows = [r for r in records if r["kind"] == kind.key]
+        print(f"{kind.plural} ({len(rows)}):")
         for r in rows:
-            print(f"  {r['name']:<20} {r['distribution']} {r['version']}  — {r['description']}")
+            mark = "  [clash: use " + r["qualified_name"] + "]" if r["clash"] else ""
+            print(f"  {r['name']:<20} {r['distribution']} {r['version']}  — {r['description']}{mark}")
+    if clashes:
+        print(f"name clashes ({len(clashes)}): a dossier must qualify these names")
+        for c in clashes:
+            print(f"  {c['kind']} {c['name']!r}: {' and '.join(c['distributions'])} "
+                  f"(write {' or '.join(c['qualified_names'])})")
+    if broken:
+        print(f"skipped plugins ({len(broken)}):")
+        for b in broken:
+            print(f"  {b['plugin']} ({b['distribution']} {b['version']}): {'; '.join(b['reasons'])}")
     return EXIT_OK
-
-
-def _plural(label: str) -> str:
-    """``shift strategy`` → ``shift strategies``, ``cycle`` → ``cycles``."""
-    return label[:-1] + "ies" if label.endswith("y") and label[-2:-1] not in "aeiou" else label + "s"
 
 
 def cmd_cycle(args) -> int:
@@ -138,6 +148,8 @@ def cmd_schema(args) -> int:
         from .results import AssessmentResult
 
         schema = AssessmentResult.model_json_schema()
+        schema["x-search-blocks"] = {e.name: e.spec.result_model.model_json_schema()
+                                     for e in _registry().entries("search_strategy")}
     elif args.settings:
         from .settings import settings_json_schema
 
@@ -321,6 +333,10 @@ def _main(argv: list[str]) -> int:
         finally:
             args.progress.print_summary()
     except UserError as exc:
+        from .plugins import PluginFault, tracing
+
+        if isinstance(exc, PluginFault) and exc.__cause__ is not None and tracing():
+            traceback.print_exception(exc.__cause__)
         print(f"gsi-assess: error: {exc}", file=sys.stderr)
         return EXIT_USER
     except KeyboardInterrupt:

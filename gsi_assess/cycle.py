@@ -87,6 +87,9 @@ class DriveCycle:
     """Road grade per sample [%], positive uphill; None means level road."""
     metadata: dict = field(default_factory=dict)
     """Free-form facts about the cycle (published figures, source files)."""
+    resources: tuple = ()
+    """Plugin package resources the trace was read from (:class:`~gsi_assess.resources.PluginResource`);
+    results.json records each, by package and relative path, with its SHA-256."""
 
     # ---- derived quantities -------------------------------------------------
     @property

@@ -88,10 +88,16 @@ def dossier_reference() -> str:
 
 
 def results_reference() -> str:
+    from .plugins import build_registry
     from .precision import precision_reference
     from .results import AssessmentResult
 
-    text = model_table(AssessmentResult)
+    seen: set = set()
+    text = model_table(AssessmentResult, seen)
+    text += ("### Search blocks\n\nEach `search[i]` holds the fields of [SearchBlock](#searchblock) and then the "
+             "fields of its strategy's result block:\n\n")
+    for entry in build_registry(load_entry_points=False).entries("search_strategy"):
+        text += model_table(entry.spec.result_model, seen, title=f"search block of `{entry.name}`")
     text += ("#### Precision of the numbers\n\n"
              "results.json writes each number to a fixed resolution chosen by the unit its field name ends "
              "with (numbers in a mapping or list take the unit of the field holding them: `fuel_g.part1`, "

@@ -310,8 +310,8 @@ class ScheduleSelector(ParamsModel):
 
 class SearchSelector(ParamsModel):
     model_config = ConfigDict(extra="allow", frozen=True)
-    strategy: str = Field(description="Search strategy (a registered plugin name: grid, genetic, dp); the other "
-                                      "fields of this entry belong to the strategy.")
+    strategy: str = Field(description="Search strategy (a registered plugin name, e.g. grid, genetic, dp, "
+                                      "gsi_logic); the other fields of this entry belong to the strategy.")
 
 
 class CycleEntry(Strict):
@@ -321,7 +321,8 @@ class CycleEntry(Strict):
                                                    "baseline), e.g. a gtr15 schedule on a WLTC.")
     label: Name | None = Field(None, description="Key of this cycle in the results (default: its name, or the "
                                                 "trip file's stem).")
-    file: str | None = Field(None, description="Recorded trip CSV (name: csv), relative to the dossier.")
+    file: str | None = Field(None, description="File the cycle is read from, relative to the dossier, for cycles "
+                                               "that take one (`csv`: a recorded trip).")
     speed_unit: Literal["km/h", "m/s", "mph"] = Field("km/h", description="Unit of the trip's speed column.")
     time_column: str = Field("time_s", description="Trip: time column [s].")
     speed_column: str | None = Field(None, description="Trip: speed column (default: speed_kmh, speed_m_s, "
@@ -418,9 +419,10 @@ class Dossier(Strict):
                                                        "the constraints.")
     constraints: Constraints = Field(default_factory=Constraints, description="Drivability limits.")
     search: list[SearchSelector] = Field(default_factory=list, description="Searches for the best schedule, run "
-                                                                           "in order; grid and genetic add their "
-                                                                           "chosen schedule to every cycle, dp "
-                                                                           "gives the optimality gaps.")
+                                                                           "in order; the schedules a search "
+                                                                           "proposes are simulated on every "
+                                                                           "cycle, a search's fuel bound (dp) "
+                                                                           "gives every schedule's optimality gap.")
     compare_models: list[ModelComparisonEntry] = Field(
         default_factory=list, description="Other vehicle models to simulate the same gear sequences with (e.g. a "
         "quadratic calibrated from ramp tests against a measured map): fuel and savings per model, and their "
@@ -451,10 +453,6 @@ class Dossier(Strict):
 
     @model_validator(mode="after")
     def _names(self):
-        for i, c in enumerate(self.cycles):
-            if (c.name == "csv") != (c.file is not None):
-                raise ValueError(f"cycles[{i}]: a recorded trip is `name: csv` with a `file`; other cycles take "
-                                 f"no file")
         seen: set[str] = set()
         for i, s in enumerate(self.schedules):
             if s.name in seen:

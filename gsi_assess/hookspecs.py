@@ -8,9 +8,16 @@ party registers under the entry-point group ``gsi_assess``::
     [project.entry-points.gsi_assess]
     my_vehicles = "my_package.plugin"
 
-Every hook here collects contributions: each implementation returns a list of
-*spec* objects (:mod:`gsi_assess.specs`), and the registry merges them by
-name. Implementations may ignore hooks they have nothing for.
+Every hook collects contributions: each implementation returns a **list** of
+spec objects of one kind (:mod:`gsi_assess.contract`, which documents what each
+kind receives and returns), and the registry merges them by name. Hooks take
+no arguments; implementations may leave out hooks they have nothing for.
+
+Every hook is called once per process, when the registry is built (for
+``gsi-assess plugins``, ``cycle``, ``schema`` and every assessment); the
+callables inside the specs run only when a dossier uses them. A hook that
+raises or returns anything but a list of valid specs gets its plugin skipped,
+with a warning naming it (:mod:`gsi_assess.plugins`).
 """
 
 from __future__ import annotations
@@ -22,7 +29,7 @@ import pluggy
 from . import PROJECT_NAME
 
 if TYPE_CHECKING:
-    from .specs import (
+    from .contract import (
         CycleSpec,
         ModelBackendSpec,
         ReportWriterSpec,
@@ -41,11 +48,12 @@ hookspec = pluggy.HookspecMarker(PROJECT_NAME)
 def gsi_assess_cycles() -> list["CycleSpec"]:
     """Drive cycles this plugin provides.
 
-    Called once when the registry is built (for ``gsi-assess cycle``,
-    ``plugins`` and every assessment). Loading the trace itself is deferred
-    to :attr:`CycleSpec.load`, so offering many cycles costs nothing.
+    Called once when the registry is built. Loading the trace itself is deferred
+    to :attr:`CycleSpec.load <gsi_assess.contract.CycleSpec>` (or ``read_file``
+    for a cycle read from a file the dossier names), so offering many cycles
+    costs nothing.
 
-    :returns: one :class:`~gsi_assess.specs.CycleSpec` per cycle.
+    :returns: one :class:`~gsi_assess.contract.CycleSpec` per cycle.
     """
 
 
@@ -56,9 +64,10 @@ def gsi_assess_vehicles() -> list["VehicleSpec"]:
 
     Called once when the registry is built.
 
-    :returns: one :class:`~gsi_assess.specs.VehicleSpec` per vehicle; its
+    :returns: one :class:`~gsi_assess.contract.VehicleSpec` per vehicle; its
         ``load()`` returns the vehicle (and optionally model) sections in the
-        dossier's own format, so they are validated exactly like inline ones.
+        dossier's own format, so they are validated exactly like inline ones;
+        relative files in them are resources of the plugin's package.
     """
 
 
@@ -71,10 +80,10 @@ def gsi_assess_vehicle_models() -> list["ModelBackendSpec"]:
 
     Called once when the registry is built; the dossier's ``model.backend``
     selects one, whose ``params_model`` validates the rest of the section and
-    whose ``build(params, vehicle, base_dir)`` returns a
+    whose ``build(params, vehicle, context)`` returns a
     :class:`~gsi_assess.models.base.VehicleModel`.
 
-    :returns: one :class:`~gsi_assess.specs.ModelBackendSpec` per backend.
+    :returns: one :class:`~gsi_assess.contract.ModelBackendSpec` per backend.
     """
 
 
@@ -85,23 +94,26 @@ def gsi_assess_vehicle_models() -> list["ModelBackendSpec"]:
 def gsi_assess_shift_strategies() -> list["ShiftStrategySpec"]:
     """Shift strategies (e.g. ``r83``, ``speed_thresholds``).
 
-    Called once when the registry is built; each dossier schedule names one
-    in ``strategy``. Its ``params_model`` validates the schedule entry and its
-    ``build(params, context)`` returns a schedule object with
+    Called once when the registry is built; each dossier schedule (and each
+    schedule a search proposes) names one in ``strategy``. Its
+    ``params_model`` validates the entry and its ``build(params, context)``
+    returns a :class:`~gsi_assess.contract.Schedule` with
     ``gears(cycle, context)`` and ``describe()``.
 
-    :returns: one :class:`~gsi_assess.specs.ShiftStrategySpec` per strategy.
+    :returns: one :class:`~gsi_assess.contract.ShiftStrategySpec` per strategy.
     """
 
 
 @hookspec
 def gsi_assess_search_strategies() -> list["SearchStrategySpec"]:
-    """Strategies that search for the best schedule (e.g. ``grid``).
+    """Strategies that search for good schedules (e.g. ``grid``).
 
-    Called once when the registry is built; the dossier's ``search.strategy``
-    selects one.
+    Called once when the registry is built; each dossier ``search[i].strategy``
+    selects one, whose ``run(setting, params, context)`` returns a
+    :class:`~gsi_assess.contract.SearchOutcome`: its own result block (carried
+    in results.json) and the schedules it proposes (simulated on every cycle).
 
-    :returns: one :class:`~gsi_assess.specs.SearchStrategySpec` per strategy.
+    :returns: one :class:`~gsi_assess.contract.SearchStrategySpec` per strategy.
     """
 
 
@@ -113,9 +125,10 @@ def gsi_assess_report_writers() -> list["ReportWriterSpec"]:
     """Report writers (e.g. ``json``, ``html``).
 
     Called once when the registry is built; the dossier's ``outputs.writers``
-    lists the ones to run. Each ``write(result, staging_dir, context)`` writes
-    its files into a staging directory; the pipeline moves them into place only
-    when every writer has succeeded, so a failure leaves nothing behind.
+    lists the ones to run. Each ``write(report, staging_dir)`` receives a
+    :class:`~gsi_assess.contract.ReportInput` and writes its files into a
+    staging directory; the pipeline moves them into place only when every
+    writer has succeeded, so a failure leaves nothing behind.
 
-    :returns: one :class:`~gsi_assess.specs.ReportWriterSpec` per writer.
+    :returns: one :class:`~gsi_assess.contract.ReportWriterSpec` per writer.
     """

@@ -31,10 +31,10 @@ def compare_models(plan, cycles: dict[str, CycleResult], artefacts: dict) -> lis
     return out
 
 
-def _compare_cycle(vehicle, model, result: CycleResult, art: dict) -> ComparedCycle:
+def _compare_cycle(vehicle, model, result: CycleResult, art) -> ComparedCycle:
     names = list(result.schedules)
-    gears = np.stack([art["traces"][n]["gear"] for n in names])
-    batch = evaluate(gear_fields(art["cycle"], vehicle, model), gears)
+    gears = np.stack([art.traces[n]["gear"] for n in names])
+    batch = evaluate(gear_fields(art.cycle, vehicle, model), gears)
     keys = [p.name for p in result.phases] + ["total"]
     fuel = {n: dict(zip(keys, [*(batch.fuel_kg_by_phase[k] * G_PER_KG), float(batch.fuel_kg[k]) * G_PER_KG]))
             for k, n in enumerate(names)}

@@ -11,7 +11,6 @@ import copy
 import dataclasses
 import hashlib
 import platform
-import sys
 from dataclasses import dataclass, field
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -21,16 +20,24 @@ import numpy as np
 
 from . import __version__
 from .context import RunContext
+from .contract import (
+    CycleData,
+    FuelBound,
+    ProposedSchedule,
+    ReportInput,
+    RunCache,
+    SearchOutcome,
+    SearchReport,
+)
 from .driver.assess import assess_driver_response, resolve_driver_model
-from .dossier import LoadedDossier, VehicleSection, _loc, load_dossier
+from .dossier import LoadedDossier, ModelSelector, VehicleSection, _loc, load_dossier
 from .consistency import check_fuel_rates
 from .errors import UserError
 from .workload import Workload, estimate_work
-from .inputfiles import allowed_dirs, allowing
 from .cold_start import check_cold_start_cycles, cold_start_result, prepare_cold_start
 from .models.base import COLD_START_LIMITATION, cold_start_model
 from .models.validity import validity_domain
-from .plugins import Registry, build_registry
+from .plugins import Entry, PluginFault, Registry, build_registry, fault, guarded
 from .progress import SILENT, Reporter
 from .results import (
     AssessmentResult,
@@ -40,6 +47,7 @@ from .results import (
     PhaseInfo,
     PluginUse,
     ScheduleResult,
+    SearchBlock,
     Shifts,
     TorqueReserve,
     UpshiftSpeeds,
@@ -47,11 +55,12 @@ from .results import (
 )
 from .settings import AuthoritySettings, applied
 from .shifting import upshift_speeds_kmh
-from .simulate import evaluate, gear_fields, shift_events, trace
+from .simulate import cold_start_fuel, evaluate, fuel_kg_by_phase, gear_fields, shift_events, trace  # noqa: F401
 from .units import G_PER_KG, M_PER_KM, rad_s_to_rpm
 from .validation import validate
 from .plausibility import model_checks, result_checks, road_load_checks
 from .verdict import build_verdict
+from .drivability import constraint_violations, limit_misses  # noqa: F401 - limit_misses: public here too
 from .validity import check_vehicle_full_load, domain_shares, judge_shares, unknown_domain_warning
 
 DEPENDENCIES = ("numpy", "scipy", "pandas", "pydantic", "pluggy", "PyYAML", "Jinja2", "matplotlib", "weasyprint",
@@ -70,6 +79,8 @@ class Plan:
     vehicle: Any
     model: Any
     model_backend: str
+    model_entry: Entry | None = None
+    """Registry entry of the model backend."""
     cycles: list = field(default_factory=list)
     """(CycleEntry, registry Entry, field path)"""
     schedules: list = field(default_factory=list)
@@ -77,7 +88,7 @@ class Plan:
     writers: list = field(default_factory=list)
     """(name, registry Entry)"""
     searches: list = field(default_factory=list)
-    """(registry Entry, validated params, field path, cycle name)"""
+    """(registry Entry, validated params, field path, key of the cycle searched on)"""
     measurements: Any = None
     """Validated measurements section, if any."""
     measurements_cycle: str | None = None
@@ -96,6 +107,19 @@ class Plan:
     """(label, backend name, model) of the dossier's comparison models."""
     driver_model: Any = None
     """The dossier's driver model, built (None when switched off)."""
+    comparison_entries: list = field(default_factory=list)
+    """Registry entries of their backends, in the same order."""
+
+
+@dataclass
+class Computation:
+    """What :func:`compute` produced: the results and the data report writers draw from."""
+
+    result: AssessmentResult
+    cycles: dict[str, CycleData]
+    """Figure data per cycle key."""
+    searches: list[SearchReport]
+    """Every search with its typed result block."""
 
 
 @dataclass
@@ -105,7 +129,15 @@ class Outcome:
     result: AssessmentResult
     outdir: Path | None
     files: list[Path]
-    artefacts: dict
+    artefacts: dict[str, CycleData]
+    """Figure data per cycle key (the cycle, its per-gear physics, every schedule's trace)."""
+    report: ReportInput | None = None
+    """What the report writers received (or would have)."""
+
+
+def _where(plan_or_loaded) -> str:
+    loaded = getattr(plan_or_loaded, "loaded", plan_or_loaded)
+    return str(loaded.path)
 
 
 def resolve(loaded: LoadedDossier, registry: Registry, *, progress: Reporter = SILENT) -> Plan:
@@ -137,12 +169,19 @@ def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> P
 
     model_data = None if d.model is None else d.model.model_dump()
     supplied_model = None
+    model_package = None
     if isinstance(d.vehicle, str):
-        spec = registry.get("vehicle", d.vehicle, field="vehicle", file=file)
-        supplied = spec.load()
-        vehicle_section = validate(VehicleSection, supplied["vehicle"], doc=None, prefix=(f"<vehicle {d.vehicle}>",))
-        origin = f"vehicle plugin {d.vehicle!r} ({registry.entry('vehicle', d.vehicle).provider.distribution})"
+        vehicle_entry = registry.entry("vehicle", d.vehicle, field="vehicle", file=file)
+        with guarded(vehicle_entry, "load()", field="vehicle", file=file):
+            supplied = vehicle_entry.spec.load()
+        if not isinstance(supplied, dict) or not isinstance(supplied.get("vehicle"), dict):
+            raise fault(vehicle_entry, "load()", f"returned {type(supplied).__name__}, expected a dict with a "
+                        f"'vehicle' section (and optionally 'model')", field="vehicle", file=file)
+        vehicle_section = validate(VehicleSection, supplied["vehicle"], doc=None,
+                                   prefix=(f"<vehicle {vehicle_entry.name}>",))
+        origin = f"vehicle plugin {vehicle_entry.name!r} ({vehicle_entry.provider.distribution})"
         supplied_model = supplied.get("model")
+        model_package = vehicle_entry.spec.resource_package  # relative files of its model are its resources
         if model_data is None and supplied_model is None:
             raise ctx.error(f"vehicle plugin {d.vehicle!r} supplies no model", field="vehicle",
                             hint="add a `model` section")
@@ -161,40 +200,48 @@ def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> P
     priced: list = []
 
     def build_model(data: dict | None, where: str):
-        """(backend name, model) of a model section: from the dossier at ``where``, or the vehicle plugin's (None)."""
+        """(backend's registry entry, model) of a model section: from the dossier at ``where``, or the vehicle
+        plugin's (``data`` None), whose relative files are resources of the plugin's package."""
+        from .models.base import VehicleModel
+
         from_dossier = data is not None
         if not from_dossier:
-            data, doc_, prefix = supplied_model, None, (f"<model of vehicle {d.vehicle}>",)
+            data, doc_, prefix, package = supplied_model, None, (f"<model of vehicle {d.vehicle}>",), model_package
         else:
-            doc_, prefix = doc, _loc(where)
-        name = data.get("backend", "quadratic")
-        backend = registry.get("vehicle_model", name, field=f"{where}.backend", file=file)
-        params = validate(backend.params_model, data, doc=doc_, prefix=prefix)
+            doc_, prefix, package = doc, _loc(where), None
+        name = data.get("backend") or ModelSelector.model_fields["backend"].default
+        entry = registry.entry("vehicle_model", name, field=f"{where}.backend", file=file)
+        if name != entry.name:  # a qualified name: the backend sees its own
+            data = {**data, "backend": entry.name}
+        params = validate(entry.spec.params_model, data, doc=doc_, prefix=prefix)
         priced.append((where, params, None))
-        with progress.step(f"vehicle model ({name})" if where == "model" else f"comparison model ({name})"):
-            if from_dossier:
-                built = backend.build(params, vehicle, ctx.at(where))
-            else:  # files named by the vehicle plugin's own model section live in its package, not the dossier's
-                with allowing([*allowed_dirs(), _package_dir(registry.entry("vehicle", d.vehicle).spec.load)]):
-                    built = backend.build(params, vehicle, ctx.at(where))
-        check_fuel_rates(built, vehicle, error=lambda message, hint: ctx.error(
-            message if from_dossier else f"{message} (the model of vehicle plugin {d.vehicle!r})",
-            field=where if from_dossier else "vehicle", hint=hint))
-        return name, built
+        label = f"vehicle model ({entry.name})" if where == "model" else f"comparison model ({entry.name})"
+        with progress.step(label), guarded(entry, "build()", field=where, file=file):
+            built = entry.spec.build(params, vehicle, ctx.at(where, package=package))
+        if not isinstance(built, VehicleModel):
+            raise fault(entry, "build()", f"returned {type(built).__name__}, which lacks what a VehicleModel has "
+                        f"(backend, idle_fuel_rate_kg_s, fuel_rate_kg_s(), describe())", field=where, file=file)
+        with guarded(entry, "fuel_rate_kg_s()", field=where, file=file):
+            check_fuel_rates(built, vehicle, error=lambda message, hint: ctx.error(
+                message if from_dossier else f"{message} (the model of vehicle plugin {d.vehicle!r})",
+                field=where if from_dossier else "vehicle", hint=hint))
+        return entry, built
 
-    backend_name, model = build_model(model_data, "model")
+    backend_entry, model = build_model(model_data, "model")
 
     plan = Plan(loaded=loaded, registry=registry, context=ctx, vehicle_section=vehicle_section,
-                vehicle_origin=origin, vehicle=vehicle, model=model, model_backend=backend_name,
-                model_domain=validity_domain(model), warnings=input_warnings + model_checks(model, vehicle))
+                vehicle_origin=origin, vehicle=vehicle, model=model, model_backend=backend_entry.name,
+                model_entry=backend_entry, model_domain=validity_domain(model),
+                warnings=input_warnings + model_checks(model, vehicle))
     for i, entry in enumerate(d.compare_models):
         where = f"compare_models[{i}].model"
         if entry.model is None and supplied_model is None:
             raise ctx.error("a comparison model without a `model` section means the vehicle plugin's own model, "
                             "and this vehicle comes with none", field=f"compare_models[{i}]",
                             hint="give the comparison model's section under `model:`")
-        name, other = build_model(None if entry.model is None else entry.model.model_dump(), where)
-        plan.comparisons.append((entry.label, name, other))
+        backend, other = build_model(None if entry.model is None else entry.model.model_dump(), where)
+        plan.comparisons.append((entry.label, backend.name, other))
+        plan.comparison_entries.append(backend)
     plan.priced.extend(priced)
     _refuse_cold_start_without_a_model(plan)
 
@@ -204,34 +251,44 @@ def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> P
         if entry.baseline is not None and entry.baseline not in schedule_names:
             raise ctx.error(f"baseline {entry.baseline!r} is not one of the schedules "
                             f"({', '.join(schedule_names)})", field=f"{where}.baseline")
+        cycle_entry = registry.entry("cycle", entry.name, field=f"{where}.name", file=file)
         if entry.file is not None:
+            if cycle_entry.spec.read_file is None:
+                raise ctx.error(f"cycle {cycle_entry.name!r} is a built-in trace and takes no file",
+                                field=f"{where}.file", hint="remove `file`, or name a cycle that reads one (csv)")
             loaded.resolve_path(entry.file, field=f"{where}.file")  # checked now, read when the cycle runs
-        plan.cycles.append((entry, registry.entry("cycle", entry.name, field=f"{where}.name", file=file), where))
+        elif cycle_entry.spec.load is None:
+            raise ctx.error(f"cycle {cycle_entry.name!r} is read from a file: give it in `file`",
+                            field=f"{where}", hint="e.g. {name: csv, file: trip.csv}")
+        plan.cycles.append((entry, cycle_entry, where))
     check_cold_start_cycles(plan, lambda index: [ph.name for ph in _cycle_phases(plan, index)])
 
     for i, selector in enumerate(d.schedules):
         where = f"schedules[{i}]"
         strategy = registry.entry("shift_strategy", selector.strategy, field=f"{where}.strategy", file=file)
-        sparams = validate(strategy.spec.params_model, selector.model_dump(), doc=doc, prefix=("schedules", i))
+        sparams = validate(strategy.spec.params_model, {**selector.model_dump(), "strategy": strategy.name},
+                           doc=doc, prefix=("schedules", i))
         plan.priced.append((where, sparams, None))
-        schedule = strategy.spec.build(sparams, ctx.at(where))
-        plan.schedules.append((selector, strategy, schedule))
+        plan.schedules.append((selector, strategy, build_schedule(strategy, sparams, ctx.at(where))))
 
     cycle_names = [cycle_key(c) for c in d.cycles]
     names = {s[0].name for s in plan.schedules}
     for i, selector in enumerate(d.search):
         where = f"search[{i}]"
         strategy = registry.entry("search_strategy", selector.strategy, field=f"{where}.strategy", file=file)
-        sparams = validate(strategy.spec.params_model, selector.model_dump(), doc=doc, prefix=("search", i))
-        cycle_name = getattr(sparams, "cycle", None) or cycle_names[0]
+        sparams = validate(strategy.spec.params_model, {**selector.model_dump(), "strategy": strategy.name},
+                           doc=doc, prefix=("search", i))
+        cycle_name = sparams.cycle or cycle_names[0]
         if cycle_name not in cycle_names:
             raise ctx.error(f"search cycle {cycle_name!r} is not one of the dossier's cycles "
                             f"({', '.join(cycle_names)})", field=f"{where}.cycle")
-        chosen = getattr(sparams, "chosen_name", None)
-        if chosen is not None:
+        with guarded(strategy, "proposed_names()", field=where, file=file):
+            proposed = list(sparams.proposed_names())
+        for chosen in proposed:
             if chosen in names:
-                raise ctx.error(f"chosen_name {chosen!r} is already the name of a schedule",
-                                field=f"{where}.chosen_name", hint="pick another name, e.g. OPT")
+                raise ctx.error(f"the search would propose a schedule named {chosen!r}, which is already the name "
+                                f"of a schedule", field=f"{where}.chosen_name" if "chosen_name" in
+                                type(sparams).model_fields else where, hint="pick another name, e.g. OPT")
             names.add(chosen)
         plan.searches.append((strategy, sparams, where, cycle_name))
         plan.priced.append((where, sparams, cycle_names.index(cycle_name)))
@@ -244,7 +301,7 @@ def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> P
         except UserError as exc:
             raise ctx.error(exc.message, field=exc.field or "measurements", hint=exc.hint) from None
         nedc_like = [cycle_key(c) for c, entry, _ in plan.cycles
-                     if c.name != "csv" and {"part1", "part2"} <= {p.name for p in _phases_of(entry)}]
+                     if c.file is None and {"part1", "part2"} <= {p.name for p in _phases_of(entry)}]
         if not nedc_like:
             raise ctx.error("measurements are given per part1/part2, but no cycle of the dossier has those phases",
                             field="measurements", hint="add the NEDC (nedc_automatic) to cycles")
@@ -252,7 +309,12 @@ def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> P
 
     plan.driver_model = resolve_driver_model(plan)
     for i, name in enumerate(d.outputs.writers):
-        plan.writers.append((name, registry.entry("report_writer", name, field=f"outputs.writers[{i}]", file=file)))
+        where = f"outputs.writers[{i}]"
+        writer = registry.entry("report_writer", name, field=where, file=file)
+        if writer.spec.check is not None:
+            with guarded(writer, "check()", field=where, file=file):
+                writer.spec.check(loaded, ctx.at(where))
+        plan.writers.append((name, writer))
     plan.priced.append(("uncertainty", d.uncertainty, None))
     plan.workload = estimate_work(plan, [_intervals_of(plan, i) for i in range(len(plan.cycles))])
     plan.workload.check(file=loaded.path, line_of=lambda f: loaded.document.line_of(_loc(f)))
@@ -263,10 +325,11 @@ def _intervals_of(plan: Plan, index: int) -> tuple[int, float]:
     """(simulated intervals, interval length [s]) of cycle ``index``, known before anything is simulated: a
     registered cycle's duration × hz; a recorded trip is read now (within the file limits) and kept."""
     entry, cycle_entry, _ = plan.cycles[index]
-    if entry.name == "csv":
+    if entry.file is not None:
         cycle, _ = load_cycle_of(plan, index)
         return int(round(cycle.duration_s * entry.hz)), 1.0 / entry.hz
-    native = cycle_entry.spec.load()
+    with guarded(cycle_entry, "load()", field=f"cycles[{index}]", file=_where(plan)):
+        native = cycle_entry.spec.load()
     return int(round(native.duration_s * entry.hz)), 1.0 / entry.hz
 
 
@@ -283,26 +346,14 @@ def _refuse_cold_start_without_a_model(plan: Plan) -> None:
                 hint="simulate start: hot (the study's procedure), or use a model backend with a cold-start model")
 
 
-def fuel_kg_by_phase(rates_kg_s: np.ndarray, fields) -> np.ndarray:
-    """Fuel [kg] per schedule and phase of fuel rates (schedules, intervals) [kg/s], summed as
-    :func:`~gsi_assess.simulate.evaluate` sums (so equal rates give equal fuel, bit for bit)."""
-    fuel = np.atleast_2d(rates_kg_s) * fields.dt_s
-    return np.stack([fuel[:, fields.phase_index == j].sum(axis=1) for j in range(int(fields.phase_index.max()) + 1)],
-                    axis=1)
-
-
-def cold_start_fuel(cold, fields, gears: np.ndarray) -> np.ndarray:
-    """Fuel rates [kg/s] (schedules, intervals) of gear sequences run from a cold start.
-
-    :param cold: the cycle's :class:`~gsi_assess.cold_start.ColdStartRun` (``Prepared.cold``).
-    """
-    return cold.simulate(fields, gears)[0]
-
-
-def _package_dir(function) -> Path:
-    """Folder of the package that defines ``function`` (a plugin's data files are shipped there)."""
-    module = sys.modules[function.__module__]
-    return Path(module.__file__).resolve().parent
+def build_schedule(strategy: Entry, params, context: RunContext):
+    """A shift strategy's schedule from validated parameters, checked against the schedule contract."""
+    with guarded(strategy, "build()", field=context.field, file=_where(context)):
+        schedule = strategy.spec.build(params, context)
+    if not all(callable(getattr(schedule, m, None)) for m in ("gears", "describe")):
+        raise fault(strategy, "build()", f"returned {type(schedule).__name__}, expected a schedule with gears(cycle, "
+                    f"context) and describe()", field=context.field, file=_where(context))
+    return schedule
 
 
 def _cycle_phases(plan: Plan, index: int):
@@ -312,7 +363,8 @@ def _cycle_phases(plan: Plan, index: int):
 
 
 def _phases_of(cycle_entry):
-    return cycle_entry.spec.load().phases
+    with guarded(cycle_entry, "load()"):
+        return cycle_entry.spec.load().phases
 
 
 def _none_if_nan(x) -> float | None:
@@ -337,28 +389,69 @@ class Prepared:
 
 
 def load_cycle_of(plan: Plan, index: int):
-    """The cycle of ``cycles[index]`` at its simulation rate (a recorded trip is read from its file)."""
-    entry, cycle_entry, where = plan.cycles[index]
-    if entry.name == "csv":
-        if index not in plan.loaded_cycles:
-            from .trips import load_trip
+    """The cycle of ``cycles[index]`` at its simulation rate (read from its file where the dossier gives one),
+    with the repairs made to it; its package resources are recorded as inputs."""
+    from .cycle import DriveCycle
 
-            path = plan.context.resolve_path(entry.file, field=f"{where}.file")
-            plan.loaded_cycles[index] = load_trip(
-                path, hz=entry.hz, speed_unit=entry.speed_unit, time_column=entry.time_column,
-                speed_column=entry.speed_column, grade_column=entry.grade_column, repairs=entry.repairs,
-                name=entry.label or path.stem)
-        return plan.loaded_cycles[index]
-    return cycle_entry.spec.load().resample(entry.hz), []
+    entry, cycle_entry, where = plan.cycles[index]
+    file = _where(plan)
+    repairs: list = []
+    if entry.file is not None:
+        if index in plan.loaded_cycles:  # read once, when the dossier was resolved
+            return plan.loaded_cycles[index]
+        path = plan.context.resolve_path(entry.file, field=f"{where}.file")
+        with guarded(cycle_entry, "read_file()", field=where, file=file):
+            loaded = cycle_entry.spec.read_file(path, entry)
+        if not (isinstance(loaded, tuple) and len(loaded) == 2 and isinstance(loaded[0], DriveCycle)):
+            raise fault(cycle_entry, "read_file()", f"returned {type(loaded).__name__}, expected (DriveCycle, "
+                        f"list of repairs)", field=where, file=file)
+        cycle, repairs = loaded[0], list(loaded[1])
+    else:
+        with guarded(cycle_entry, "load()", field=where, file=file):
+            cycle = cycle_entry.spec.load()
+        if not isinstance(cycle, DriveCycle):
+            raise fault(cycle_entry, "load()", f"returned {type(cycle).__name__}, expected a DriveCycle",
+                        field=where, file=file)
+    for resource in cycle.resources:
+        plan.context.record_resource(resource, role=f"{where}.name")
+    if abs(cycle.hz - entry.hz) > 1e-9 * entry.hz:
+        try:
+            cycle = cycle.resample(entry.hz)
+        except ValueError as exc:
+            raise plan.context.error(str(exc), field=f"{where}.hz", hint="choose a rate that divides the cycle "
+                                                                         "duration") from None
+    if entry.file is not None:
+        plan.loaded_cycles[index] = (cycle, repairs)
+    return cycle, repairs
 
 
 def cycle_key(entry) -> str:
-    """Key of a dossier cycle in the results."""
+    """Key of a dossier cycle in the results: its label, the stem of its file, or its name."""
     if entry.label:
         return entry.label
-    if entry.name == "csv":
+    if entry.file is not None:
         return Path(entry.file).stem
     return entry.name
+
+
+def schedule_gears(plan: Plan, strategy: Entry, schedule, cycle, fields, context: RunContext):
+    """``schedule.gears(cycle, context)``, checked against the schedule contract (one gear 0…G per interval)."""
+    from .shifting import GearSequence, NotApplicable
+
+    file = _where(plan)
+    with guarded(strategy, "gears()", field=context.field, file=file, passthrough=(NotApplicable,)):
+        sequence = schedule.gears(cycle, context)
+    if not isinstance(sequence, GearSequence):
+        raise fault(strategy, "gears()", f"returned {type(sequence).__name__}, expected a GearSequence",
+                    field=context.field, file=file)
+    gear = np.asarray(sequence.gear)
+    if gear.shape != (fields.intervals,) or np.asarray(sequence.declutched).shape != (fields.intervals,):
+        raise fault(strategy, "gears()", f"returned {gear.shape} gears for the {fields.intervals} intervals of "
+                    f"{cycle.name}", field=context.field, file=file)
+    if gear.size and (gear.min() < 0 or gear.max() > plan.vehicle.gear_count):
+        raise fault(strategy, "gears()", f"returned gears outside 0…{plan.vehicle.gear_count}",
+                    field=context.field, file=file)
+    return sequence
 
 
 def baseline_of(plan: Plan, entry) -> str:
@@ -371,11 +464,16 @@ def prepare_cycle(plan: Plan, index: int) -> Prepared:
 
     entry, cycle_entry, where = plan.cycles[index]
     cycle, repairs = load_cycle_of(plan, index)
-    fields = gear_fields(cycle, plan.vehicle, plan.model)
+    if plan.model_entry is not None:
+        with guarded(plan.model_entry, "fuel_rate_kg_s()", field="model", file=_where(plan)):
+            fields = gear_fields(cycle, plan.vehicle, plan.model)
+    else:
+        fields = gear_fields(cycle, plan.vehicle, plan.model)
     baseline_name = baseline_of(plan, entry)
     k, (selector, strategy, schedule) = next((k, s) for k, s in enumerate(plan.schedules) if s[0].name == baseline_name)
     try:
-        baseline = schedule.gears(cycle, plan.context.at(f"schedules[{k}]", fields=fields, baseline_sequence=None))
+        baseline = schedule_gears(plan, strategy, schedule, cycle, fields,
+                                  plan.context.at(f"schedules[{k}]", fields=fields, baseline_sequence=None))
     except NotApplicable as exc:
         raise plan.context.error(f"the baseline {baseline_name!r} cannot be used on {cycle_key(entry)}: {exc}",
                                  field=f"{where}.baseline",
@@ -387,11 +485,12 @@ def prepare_cycle(plan: Plan, index: int) -> Prepared:
                     repairs=repairs, cold=cold)
 
 
-def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[CycleResult, dict]:
+def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound: FuelBound | None = None
+              ) -> tuple[CycleResult, CycleData]:
     """Simulate every schedule of ``plan`` (and the ``extra`` ones a search chose) on one cycle.
 
     :param extra: (name, strategy entry, schedule object) of schedules added by searches.
-    :param bound: (DpBoundResult, gear sequence) of a DP bound on this cycle, if one was computed.
+    :param bound: a search's fuel bound on this cycle, if one was computed.
     """
     from .shifting import NotApplicable
 
@@ -403,16 +502,18 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
     candidates += [(name, strategy, schedule, "search", "search") for name, strategy, schedule in extra]
     sequences: dict[str, Any] = {baseline_name: prepared.baseline}
     not_applicable: dict[str, str] = {}
+    where_of: dict[str, str] = {}
     all_schedules = []
     for name, strategy, schedule, where, origin in candidates:
         if name not in sequences:
             sctx = ctx.at(where, fields=fields, baseline_sequence=prepared.baseline)
             try:
-                sequences[name] = schedule.gears(cycle, sctx)
+                sequences[name] = schedule_gears(plan, strategy, schedule, cycle, fields, sctx)
             except NotApplicable as exc:
                 not_applicable[name] = str(exc)
                 continue
         all_schedules.append((name, strategy, schedule, origin))
+        where_of[name] = where
 
     names = [n for n, *_ in all_schedules]
     gears = np.stack([sequences[n].gear for n in names])
@@ -420,7 +521,8 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
     cold = prepared.cold
     cold_rates = hot_by_phase = warm_ups = None
     if cold is not None:
-        cold_rates, warm_ups = cold.simulate(fields, gears)
+        with guarded(plan.model_entry, "cold_start.fuel_rate_kg_s()", field="model", file=_where(plan)):
+            cold_rates, warm_ups = cold.simulate(fields, gears)
         by_phase = fuel_kg_by_phase(cold_rates, fields)
         hot_by_phase = batch.fuel_kg_by_phase
         batch = dataclasses.replace(batch, fuel_kg_by_phase=by_phase)
@@ -436,7 +538,7 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
     base_idx = names.index(baseline_name)
     up_all, down_all = shift_events(gears, fields.standstill)
     constraints = plan.loaded.dossier.constraints
-    bound_g = None if bound is None else bound[0].fuel_g["total"]
+    bound_g = None if bound is None else bound.fuel_g["total"]
 
     results = {}
     kinds = sorted({p.kind for p in phases if p.kind})
@@ -460,11 +562,13 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
         r_min = _none_if_nan(batch.reserve_min_nm[k])
         violations = constraint_violations(constraints, infeasible_total, post_rpm, r_min)
         ups = upshift_speeds_kmh(gears[k], fields.speed_m_s, fields.standstill)
+        with guarded(strategy, "describe()", field=where_of[name], file=_where(plan)):
+            parameters = schedule.describe()
         results[name] = ScheduleResult(
             name=name,
             strategy=strategy.name,
             origin=origin,
-            parameters=schedule.describe(),
+            parameters=parameters,
             fuel_g=dict(zip(keys, map(float, per_phase))),
             fuel_l_per_100km={key: float(l / d * 100.0) for key, l, d in zip(keys, litres, dists)},
             co2_g_km=dict(zip(keys, map(float, co2))),
@@ -495,7 +599,7 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
         samples=fields.intervals, start=entry.start, duration_s=cycle.duration_s,
         distance_km=total_km, max_speed_kmh=summary["max_speed_kmh"], microtrips=summary["microtrips"],
         phases=[PhaseInfo(**p) for p in summary["phases"]], baseline=baseline_name, schedules=results,
-        dp_bound_g=None if bound is None else bound[0].fuel_g,
+        dp_bound_g=None if bound is None else dict(bound.fuel_g),
         not_applicable=not_applicable, repairs=list(prepared.repairs),
         cold_start=None if cold is None else cold_start_result(cold, fields, names, baseline_name, hot_by_phase,
                                                                batch.fuel_kg_by_phase, warm_ups, gears),
@@ -504,36 +608,10 @@ def run_cycle(plan: Plan, prepared: Prepared, extra: list, bound=None) -> tuple[
     if cold_rates is not None:
         for k, n in enumerate(names):
             traces[n]["fuel_rate_kg_s"] = cold_rates[k]
-    if bound is not None:
-        traces_bound = trace(fields, bound[1])
-    else:
-        traces_bound = None
-    artefacts = {"cycle": cycle, "fields": fields, "traces": traces, "dp_trace": traces_bound,
-                 "sequences": {n: sequences[n].gear for n in names}, "baseline_sequence": prepared.baseline}
-    return cycle_result, artefacts
-
-
-def limit_misses(constraints, post_upshift_rpm: float | None, reserve_min_nm: float | None) -> list[tuple]:
-    """The dossier's drivability limits a schedule misses: (``"post_upshift"`` [rpm] or ``"torque_reserve"``
-    [N·m], the schedule's value, the limit)."""
-    misses = []
-    if constraints.min_post_upshift_rpm is not None and post_upshift_rpm is not None \
-            and post_upshift_rpm < constraints.min_post_upshift_rpm - 1e-6:
-        misses.append(("post_upshift", post_upshift_rpm, constraints.min_post_upshift_rpm))
-    if constraints.min_torque_reserve_Nm is not None and reserve_min_nm is not None \
-            and reserve_min_nm < constraints.min_torque_reserve_Nm:
-        misses.append(("torque_reserve", reserve_min_nm, constraints.min_torque_reserve_Nm))
-    return misses
-
-
-def constraint_violations(constraints, infeasible: int, post_upshift_rpm: float | None,
-                          reserve_min_nm: float | None) -> list[str]:
-    """Why a schedule misses the dossier's drivability limits (empty when it meets them)."""
-    violations = [f"{infeasible} infeasible samples"] if infeasible else []
-    for kind, value, limit in limit_misses(constraints, post_upshift_rpm, reserve_min_nm):
-        violations.append(f"post-upshift engine speed {value:.0f} rpm < {limit:g} rpm" if kind == "post_upshift"
-                          else f"torque reserve {value:.1f} N·m < {limit:g} N·m")
-    return violations
+    bound_trace = None if bound is None else trace(fields, np.asarray(bound.gear))
+    return cycle_result, CycleData(cycle=cycle, fields=fields, traces=traces, bound_trace=bound_trace,
+                                   sequences={n: sequences[n].gear for n in names},
+                                   baseline_sequence=prepared.baseline)
 
 
 def _kind_saving(fuel_g, base_g, phases, kind: str) -> float:
@@ -544,17 +622,19 @@ def _kind_saving(fuel_g, base_g, phases, kind: str) -> float:
     return (b - s) / b * 100.0
 
 
-def run_searches(plan: Plan, prepared: dict[str, Prepared]) -> tuple[list, list, dict]:
-    """Run the dossier's searches; return their results, the schedules they chose, and DP bounds by cycle."""
-    from .builtins.strategies import ThresholdSchedule
+def run_searches(plan: Plan, prepared: dict[str, Prepared]
+                 ) -> tuple[list[SearchReport], list, dict[str, FuelBound]]:
+    """Run the dossier's searches; return each one's report, the schedules they proposed (resolved through the
+    registry like the dossier's own), and the fuel bounds by cycle key."""
     from .search.common import SearchSetting
 
     constraints = plan.loaded.dossier.constraints
-    results, extra, bounds = [], [], {}
-    thresholds = plan.registry.entry("shift_strategy", "speed_thresholds")
+    reports: list[SearchReport] = []
+    extra: list = []
+    bounds: dict[str, FuelBound] = {}
+    taken = {sel.name for sel, _, _ in plan.schedules}
     for entry, params, where, cycle_name in plan.searches:
-        p = prepared[cycle_name] if cycle_name in prepared else next(
-            v for v in prepared.values() if v.entry.name == cycle_name)
+        p = prepared[cycle_name]
         observed = upshift_speeds_kmh(p.baseline.gear, p.fields.speed_m_s, p.fields.standstill)
         base_up = [observed[g][0] if g in observed else None for g in range(2, plan.vehicle.gear_count + 1)]
         setting = SearchSetting(
@@ -563,22 +643,66 @@ def run_searches(plan: Plan, prepared: dict[str, Prepared]) -> tuple[list, list,
             min_torque_reserve_nm=constraints.min_torque_reserve_Nm,
             phase_names=[ph.name for ph in p.cycle.phases], progress=plan.context.progress,
         )
-        with plan.context.progress.step(f"search {entry.name} on {cycle_name}"):
-            result, extra_data = entry.spec.run(setting, params, where)
-        results.append(result)
-        chosen = getattr(params, "chosen_name", None)
-        best = getattr(result, "best", None)
-        if chosen and best is not None and result.strategy == "gsi_logic":
-            from .builtins.more_strategies import GsiLogicSchedule
+        ctx = plan.context.at(where, fields=p.fields, baseline_sequence=p.baseline)
+        with plan.context.progress.step(f"search {entry.name} on {cycle_name}"), \
+                guarded(entry, "run()", field=where, file=_where(plan)):
+            outcome = entry.spec.run(setting, params, ctx)
+        _check_outcome(plan, entry, where, outcome, p.fields.intervals)
+        for proposal in outcome.proposals:
+            if proposal.name in taken:
+                raise fault(entry, "run()", f"it proposed a schedule named {proposal.name!r}, which is taken",
+                            field=where, file=_where(plan))
+            taken.add(proposal.name)
+            strategy, schedule = resolve_proposal(plan, entry, proposal, ctx)
+            extra.append((proposal.name, strategy, schedule))
+        if outcome.bound is not None:
+            bounds[cycle_name] = outcome.bound
+        provider = entry.provider
+        reports.append(SearchReport(
+            strategy=entry.name, cycle=cycle_name,
+            plugin=PluginUse(kind=entry.kind, name=entry.name, plugin=provider.plugin,
+                             distribution=provider.distribution, version=provider.version),
+            result=outcome.result, proposed=tuple(pr.name for pr in outcome.proposals), summary=outcome.summary))
+    return reports, extra, bounds
 
-            extra.append((chosen, plan.registry.entry("shift_strategy", "gsi_logic"),
-                          GsiLogicSchedule(chosen, best.min_reserve_Nm, best.min_upshift_rpm, best.dwell_s)))
-        elif chosen and best is not None:
-            extra.append((chosen, thresholds, ThresholdSchedule(chosen, tuple(best.upshift_kmh),
-                                                                params.hysteresis_kmh, "baseline")))
-        if extra_data is not None:
-            bounds[cycle_name] = (result, extra_data)
-    return results, extra, bounds
+
+def _check_outcome(plan: Plan, entry: Entry, where: str, outcome, intervals: int) -> None:
+    """A search's outcome must be what the contract says: the typed block, proposals, an optional bound."""
+    file = _where(plan)
+    if not isinstance(outcome, SearchOutcome):
+        raise fault(entry, "run()", f"returned {type(outcome).__name__}, expected a SearchOutcome",
+                    field=where, file=file)
+    if not isinstance(outcome.result, entry.spec.result_model):
+        raise fault(entry, "run()", f"its result is a {type(outcome.result).__name__}, expected its "
+                    f"result_model {entry.spec.result_model.__name__}", field=where, file=file)
+    bad = [p for p in outcome.proposals if not isinstance(p, ProposedSchedule)]
+    if bad:
+        raise fault(entry, "run()", f"proposals must be ProposedSchedule, got {type(bad[0]).__name__}",
+                    field=where, file=file)
+    bound = outcome.bound
+    if bound is not None and (not isinstance(bound, FuelBound) or "total" not in bound.fuel_g
+                              or np.shape(bound.gear) != (intervals,)):
+        raise fault(entry, "run()", "its bound must be a FuelBound with fuel_g['total'] and one gear per "
+                    "interval", field=where, file=file)
+
+
+def resolve_proposal(plan: Plan, search: Entry, proposal: ProposedSchedule, context: RunContext):
+    """(shift-strategy entry, schedule) of a search's proposal, resolved and validated like a dossier entry."""
+    where = context.field
+    strategy = plan.registry.entry("shift_strategy", proposal.strategy, field=where, file=_where(plan))
+    try:
+        params = strategy.spec.params_model.model_validate({**proposal.as_entry(), "strategy": strategy.name})
+    except Exception as exc:  # noqa: BLE001 - a search proposing an invalid schedule is the search's fault
+        raise fault(search, "run()", f"it proposed {proposal.name!r}, which is not a valid {strategy.name} "
+                    f"schedule: {exc}", field=where, file=_where(plan)) from None
+    try:
+        schedule = build_schedule(strategy, params, context.at(where, fields=None, baseline_sequence=None))
+    except UserError as exc:
+        if isinstance(exc, PluginFault):
+            raise
+        raise fault(search, "run()", f"it proposed {proposal.name!r}, which {strategy.name} refuses: {exc.message}",
+                    field=where, file=_where(plan)) from None
+    return strategy, schedule
 
 
 def _choose_gsi_schedule(plan: Plan, cycles: dict[str, CycleResult]) -> tuple[str | None, str]:
@@ -629,8 +753,8 @@ def _environment() -> dict[str, str]:
     return env
 
 
-def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
-    """Run searches and every cycle; return the typed result and the artefacts report writers plot from."""
+def compute(plan: Plan) -> Computation:
+    """Run searches and every cycle; return the typed result and the data report writers plot from."""
     progress = plan.context.progress
     prepared: dict[str, Prepared] = {}
     keys: list[str] = []
@@ -642,14 +766,14 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         with progress.step(f"prepare {key} (per-gear physics, baseline)"):
             prepared[key] = prepare_cycle(plan, i)
         keys.append(key)
-    search_results, extra, bounds = run_searches(plan, prepared)
+    searches, extra, bounds = run_searches(plan, prepared)
     cycles: dict[str, CycleResult] = {}
-    artefacts: dict[str, dict] = {}
+    cycle_data: dict[str, CycleData] = {}
     warnings = list(plan.warnings)
     where_of = _schedule_fields(plan)
     for key in keys:
         with progress.step(f"simulate {key}"):
-            cycles[key], artefacts[key] = run_cycle(plan, prepared[key], extra, bounds.get(key))
+            cycles[key], cycle_data[key] = run_cycle(plan, prepared[key], extra, bounds.get(key))
         warnings.extend(judge_shares(plan, key, cycles[key], where_of))
     unknown = unknown_domain_warning(plan, cycles)
     if unknown is not None:
@@ -660,22 +784,22 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
     from .uncertainty.assess import assess_uncertainty  # scipy.stats: only a run that computes intervals
 
     with progress.step("uncertainty"):
-        uncertainty, model_uncertainty = assess_uncertainty(plan, cycles, artefacts)
+        uncertainty, model_uncertainty = assess_uncertainty(plan, cycles, cycle_data)
     with progress.step("driver response"):
-        driver_response = assess_driver_response(plan, cycles, artefacts, gsi, model_uncertainty)
+        driver_response = assess_driver_response(plan, cycles, cycle_data, gsi, model_uncertainty)
     comparisons = []
     if plan.comparisons:
         from .model_comparison import compare_models
 
         with progress.step("model comparison"):
-            comparisons = compare_models(plan, cycles, artefacts)
+            comparisons = compare_models(plan, cycles, cycle_data)
 
     used: list[PluginUse] = []
     seen = set()
 
     def use(entry):
-        if (entry.kind, entry.name) not in seen:
-            seen.add((entry.kind, entry.name))
+        if (entry.kind, entry.name, entry.provider) not in seen:
+            seen.add((entry.kind, entry.name, entry.provider))
             p = entry.provider
             used.append(PluginUse(kind=entry.kind, name=entry.name, plugin=p.plugin, distribution=p.distribution,
                                   version=p.version))
@@ -683,9 +807,9 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
     d = plan.loaded.dossier
     if isinstance(d.vehicle, str):
         use(plan.registry.entry("vehicle", d.vehicle))
-    use(plan.registry.entry("vehicle_model", plan.model_backend))
-    for _, backend_name, _ in plan.comparisons:
-        use(plan.registry.entry("vehicle_model", backend_name))
+    use(plan.model_entry or plan.registry.entry("vehicle_model", plan.model_backend))
+    for backend in plan.comparison_entries:
+        use(backend)
     for _, cycle_entry, _ in plan.cycles:
         use(cycle_entry)
     for _, strategy, _ in plan.schedules:
@@ -694,12 +818,18 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         use(writer)
     for entry, *_ in plan.searches:
         use(entry)
-    if extra:
-        use(plan.registry.entry("shift_strategy", "speed_thresholds"))
+    for _, strategy, _ in extra:
+        use(strategy)
 
     inputs = [InputFile(role="dossier", path=plan.loaded.path.name, sha256=plan.loaded.sha256)]
-    for role, given, path in plan.context.inputs:
-        inputs.append(InputFile(role=role, path=given, sha256=_sha256(path)))
+    for source in plan.context.inputs:
+        inputs.append(InputFile(role=source.role, path=source.given, package=source.package,
+                                sha256=_sha256(source.path)))
+
+    blocks = [SearchBlock(strategy=sr.strategy, plugin=sr.plugin.plugin, distribution=sr.plugin.distribution,
+                          version=sr.plugin.version, cycle=sr.cycle, proposed=list(sr.proposed), summary=sr.summary,
+                          **sr.result.model_dump(mode="json"))
+              for sr in searches]
 
     result = AssessmentResult(
         tool={"name": "gsi-assess", "version": __version__},
@@ -713,7 +843,7 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         gsi_schedule_rule=rule,
         constraints=d.constraints.model_dump(mode="json"),
         cycles=cycles,
-        search=search_results,
+        search=blocks,
         model_comparison=comparisons,
         measurements=measured,
         measurements_cycle=plan.measurements_cycle if measured is not None else None,
@@ -725,9 +855,23 @@ def compute(plan: Plan) -> tuple[AssessmentResult, dict]:
         validity=_validity_summary(plan, cycles),
         warnings=warnings,
     )
-    result.warnings.extend(result_checks(result, plan, artefacts))
+    result.warnings.extend(result_checks(result, plan, cycle_data))
     result.verdict = build_verdict(plan, result, prepared)
-    return result, artefacts
+    return Computation(result=result, cycles=cycle_data, searches=searches)
+
+
+def report_input(plan: Plan, computation: Computation, *, signer=None, signing=None) -> ReportInput:
+    """The typed input every report writer of the run receives (one cache shared between them).
+
+    :param signer: the authority's loaded key, when a writer that signs runs (:func:`load_signer_for`).
+    :param signing: the authority's signature settings that go with it.
+    """
+    return ReportInput(
+        result=computation.result, dossier=plan.loaded, inputs=tuple(plan.context.inputs),
+        plugins=tuple(computation.result.plugins), vehicle=plan.vehicle, vehicle_section=plan.vehicle_section,
+        model=plan.model, cycles=computation.cycles, searches=tuple(computation.searches), cache=RunCache(),
+        error=plan.context.error, signer=signer, signing=signing, progress=plan.context.progress,
+    )
 
 
 def _schedule_fields(plan: Plan) -> dict[str, str]:
@@ -764,8 +908,7 @@ def default_outdir(dossier_path: Path) -> Path:
     return dossier_path.resolve().parent / "gsi-out"
 
 
-def write_outputs(plan: Plan, result: AssessmentResult, artefacts: dict, outdir: Path, *, signer=None,
-                  signing=None) -> list[Path]:
+def write_outputs(plan: Plan, report: ReportInput, outdir: Path) -> list[Path]:
     """Run every writer into a staging folder, then publish the files into ``outdir`` atomically.
 
     Nothing appears in ``outdir`` unless every writer succeeded (:func:`gsi_assess.publish.publishing`).
@@ -773,48 +916,55 @@ def write_outputs(plan: Plan, result: AssessmentResult, artefacts: dict, outdir:
     from .publish import publishing
 
     with publishing(outdir, what="assessment outputs") as stage:
-        stage.order = write_into(stage.path, plan, result, artefacts, signer=signer, signing=signing)
+        stage.order = write_into(stage.path, plan, report)
     return stage.published
 
 
-def write_into(staging: Path, plan: Plan, result: AssessmentResult, artefacts: dict, *, signer=None,
-               signing=None) -> list[str]:
+def write_into(staging: Path, plan: Plan, report: ReportInput) -> list[str]:
     """Run every report writer into ``staging``; return the names they wrote."""
     from .publish import io_errors_as_user_errors
 
     names: list[str] = []
-    # Writers may cache work here (e.g. figures) and report through "progress". "signer"/"signing": the
-    # authority's loaded key and its signature settings, for writers that sign.
-    shared = {"plan": plan, "artefacts": artefacts, "signer": signer, "signing": signing,
-              "progress": plan.context.progress}
     with io_errors_as_user_errors("assessment outputs", staging.parent):
         for name, writer in plan.writers:
             with plan.context.progress.step(f"write {name}"):
-                names.extend(writer.spec.write(result, staging, shared))
+                names.extend(_run_writer(plan, writer, report, staging))
     return names
 
 
-SIGNING_WRITERS = ("pdf",)
-"""Report writers whose output is signed with the authority's key."""
+def _run_writer(plan: Plan, writer: Entry, report: ReportInput, staging: Path) -> list[str]:
+    """One writer's files (names relative to ``staging``), checked against the writer contract."""
+    where = f"outputs.writers[{[w for _, w in plan.writers].index(writer)}]"
+    with guarded(writer, "write()", field=where, file=_where(plan)):
+        names = writer.spec.write(report, staging)
+    if not isinstance(names, (list, tuple)) or not all(isinstance(n, str) for n in names):
+        raise fault(writer, "write()", f"returned {type(names).__name__}, expected a list of the file names it "
+                    f"wrote", field=where, file=_where(plan))
+    root = staging.resolve()
+    for name in names:
+        target = (staging / name).resolve()
+        if root not in target.parents or not target.is_file():
+            raise fault(writer, "write()", f"says it wrote {name!r}, which is no file inside its staging folder",
+                        field=where, file=_where(plan))
+    return list(names)
 
 
 def load_signer_for(plan: Plan, settings: AuthoritySettings | None):
-    """The authority's signer if the dossier asks for a signed report (None if it does not).
+    """The authority's signer if the dossier asks for a writer that signs (None if it does not).
 
     Called before the computation, so a missing key or passphrase stops the run at once.
 
     :raises UserError: the dossier lists a signing writer but the authority configured no key
         (naming the writer's field), or the key cannot be loaded.
     """
-    writers = plan.loaded.dossier.outputs.writers
-    asked = [i for i, name in enumerate(writers) if name in SIGNING_WRITERS]
+    asked = [i for i, (_, writer) in enumerate(plan.writers) if writer.spec.signs]
     if not asked:
         return None
     signing = None if settings is None else settings.signing
     if signing is None:
         raise plan.context.error(
-            f"the dossier asks for a signed report ({writers[asked[0]]} writer), but no signing key is configured",
-            field=f"outputs.writers[{asked[0]}]",
+            f"the dossier asks for a signed report ({plan.writers[asked[0]][1].name} writer), but no signing key "
+            f"is configured", field=f"outputs.writers[{asked[0]}]",
             hint="the authority gives its key with --settings FILE (a `signing` section) or a TEST key with "
                  "--test-pki DIR")
     from .signing.authority import load_authority_signer
@@ -842,15 +992,18 @@ def _run_assessment(dossier, *, outdir, registry, extra_plugins, write, settings
         loaded = load_dossier(dossier)
         plan = resolve(loaded, registry, progress=progress)
         signer = load_signer_for(plan, settings) if write else None
+    signing = settings.signing if signer is not None and settings is not None else None
     if not write:
-        result, artefacts = compute(plan)
-        return Outcome(result=result, outdir=None, files=[], artefacts=artefacts)
+        computation = compute(plan)
+        return Outcome(result=computation.result, outdir=None, files=[], artefacts=computation.cycles,
+                       report=report_input(plan, computation))
     target = Path(outdir) if outdir is not None else default_outdir(loaded.path)
-    signing = settings.signing if settings is not None else None
     from .publish import publishing
 
     # The output folder is opened (checked, locked) before the computation and held until published.
     with publishing(target, what="assessment outputs") as stage:
-        result, artefacts = compute(plan)
-        stage.order = write_into(stage.path, plan, result, artefacts, signer=signer, signing=signing)
-    return Outcome(result=result, outdir=target, files=stage.published, artefacts=artefacts)
+        computation = compute(plan)
+        report = report_input(plan, computation, signer=signer, signing=signing)
+        stage.order = write_into(stage.path, plan, report)
+    return Outcome(result=computation.result, outdir=target, files=stage.published, artefacts=computation.cycles,
+                   report=report)

@@ -239,7 +239,7 @@ def result_checks(result, plan, artefacts) -> list[ResultWarning]:
                 value=s.co2_g_km["total"], unit="g/km", expected=[band[0], band[1]],
                 basis=(f"{CO2_BAND_FACTORS[0]:g}–{CO2_BAND_FACTORS[1]:g} × the EU limit-value line for the mass "
                        f"({source}): {ref:.0f} g/km at {mass:.0f} kg")))
-        fields = artefacts[key]["fields"]
+        fields = artefacts[key].fields
         wheel_j = float((np.maximum(fields.force_n, 0.0) * fields.speed_m_s)[fields.traction].sum() * fields.dt_s)
         impossible = [(n, wheel_j / (s.fuel_g["total"] / G_PER_KG * lhv)) for n, s in cycle.schedules.items()
                       if s.fuel_g["total"] > 0 and wheel_j / (s.fuel_g["total"] / G_PER_KG * lhv) > ENGINE_PEAK_EFFICIENCY]

@@ -7,12 +7,8 @@ the pipeline from the dossier; nothing here is a default result.
 
 from __future__ import annotations
 
-from typing import Annotated, Union
-
 from pydantic import BaseModel, ConfigDict, Field
 
-from .search.gsi_search import GsiSearchResult
-from .search.outcome import DpBoundResult, GeneticSearchResult, GridSearchResult
 from .driver.outcome import DriverResponseResult
 from .uncertainty.outcome import ScheduleUncertainty, UncertaintySummary
 
@@ -206,8 +202,20 @@ class CycleResult(Out):
                                                                  "penalty and temperatures of every schedule.")
 
 
-SearchResult = Annotated[Union[GridSearchResult, GeneticSearchResult, DpBoundResult, GsiSearchResult],
-                         Field(discriminator="strategy")]
+class SearchBlock(BaseModel):
+    """One search of the dossier: the fields below, filled by the pipeline, then the search strategy's own
+    result fields (its ``result_model``; the built-in strategies' are in the reference below and every
+    installed strategy's in ``gsi-assess schema --results``, under ``x-search-blocks``)."""
+
+    model_config = ConfigDict(extra="allow")
+    strategy: str = Field(description="Registered search strategy that ran.")
+    plugin: str = Field(description="Plugin that provides the strategy.")
+    distribution: str = Field(description="Distribution that ships the plugin.")
+    version: str = Field(description="Version of that distribution.")
+    cycle: str = Field(description="Key (in `cycles`) of the cycle searched on.")
+    proposed: list[str] = Field(description="Names of the schedules it proposed; each is simulated on every "
+                                            "cycle, with origin 'search'.")
+    summary: str | None = Field(None, description="What the strategy says it searched and found, in words.")
 
 
 class MeasuredStats(Out):
@@ -230,17 +238,22 @@ class MeasuredStats(Out):
 
 
 class PluginUse(Out):
-    kind: str
-    name: str
-    plugin: str
-    distribution: str
-    version: str
+    kind: str = Field(description="Kind of item: cycle, vehicle, vehicle_model, shift_strategy, "
+                                  "search_strategy, report_writer.")
+    name: str = Field(description="Registered name of the item.")
+    plugin: str = Field(description="Plugin that provides it (entry-point name; module for built-ins).")
+    distribution: str = Field(description="Distribution that ships the plugin.")
+    version: str = Field(description="Version of that distribution.")
 
 
 class InputFile(Out):
     role: str = Field(description="What the file is, e.g. 'dossier' or 'model.file'.")
-    path: str = Field(description="Path as given (relative to the dossier where it was relative).")
-    sha256: str
+    path: str = Field(description="Path as given (relative to the dossier where it was relative), or, for a "
+                                  "plugin's resource, relative to its package.")
+    package: str | None = Field(None, description="Import package the file is a resource of (a plugin's data, "
+                                                  "recorded independently of where it is installed); null for "
+                                                  "the dossier's own files.")
+    sha256: str = Field(description="SHA-256 of the file's bytes.")
 
 
 class BaselineStatus(Out):
@@ -392,6 +405,8 @@ class ModelComparison(Out):
 
 
 class AssessmentResult(Out):
+    """The results of one assessment: what results.json holds."""
+
     format: str = Field(FORMAT_NAME, description="Always 'gsi-assess-results'.")
     format_version: int = Field(FORMAT_VERSION, description="Results format version.")
     tool: dict[str, str] = Field(description="gsi-assess name and version.")
@@ -405,8 +420,8 @@ class AssessmentResult(Out):
     gsi_schedule_rule: str = Field(description="How the verdict's schedule was chosen.")
     constraints: dict
     cycles: dict[str, CycleResult]
-    search: list[SearchResult] = Field(default_factory=list, description="Results of the dossier's searches, "
-                                                                         "in order.")
+    search: list[SearchBlock] = Field(default_factory=list, description="Results of the dossier's searches, "
+                                                                        "in order.")
     model_comparison: list[ModelComparison] = Field(
         default_factory=list, description="The dossier's comparison models (compare_models): the same gear "
         "sequences simulated with each, fuel and savings against the assessment's model.")

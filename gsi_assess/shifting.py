@@ -1,7 +1,8 @@
 """Shift schedules: which gear drives each interval of a cycle.
 
-Two kinds are built in (each registered as a shift-strategy plugin in
-:mod:`gsi_assess.builtins.strategies`):
+The two the study uses (each registered as a shift-strategy plugin, in
+:mod:`gsi_assess.builtins.r83_schedule` and
+:mod:`gsi_assess.builtins.threshold_schedules`):
 
 * ``r83`` — the standard (STD) schedule: the gear-change *times* prescribed by
   UN/ECE R83 for the manual NEDC, applied to whatever trace is being driven
@@ -83,6 +84,20 @@ def default_declutch(speed_m_s: np.ndarray, force_n: np.ndarray, idle_speed_per_
     standstill = speed_m_s <= STANDSTILL_M_S
     below_idle = speed_m_s * idle_speed_per_road_speed_1st < idle_speed_rad_s
     return standstill | ((force_n <= 0) & below_idle)
+
+
+def declutch_points(fields, vehicle, baseline: GearSequence | None) -> np.ndarray:
+    """De-clutch points of a schedule that keeps its baseline's: the baseline's, or
+    :func:`default_declutch` where there is no baseline yet (the schedule is the baseline).
+
+    :param fields: per-gear physics of the cycle (:class:`~gsi_assess.simulate.GearFields`).
+    :param vehicle: the SI :class:`~gsi_assess.vehicle.Vehicle`.
+    :param baseline: the baseline's gear sequence on this cycle, or None.
+    """
+    if baseline is not None:
+        return baseline.declutched
+    return default_declutch(fields.speed_m_s, fields.force_n, vehicle.engine_speed_per_road_speed(1),
+                            vehicle.idle_speed_rad_s)
 
 
 def switch_states(speed_m_s: np.ndarray, thresholds_m_s: np.ndarray, hysteresis_m_s: float) -> np.ndarray:

@@ -305,3 +305,19 @@ def trace(fields: GearFields, gears: np.ndarray) -> dict[str, np.ndarray]:
         "fuel_rate_kg_s": fields.fuel_rate_kg_s[gears, cols],
         "reserve_nm": fields.reserve_nm[gears, cols],
     }
+
+
+def fuel_kg_by_phase(rates_kg_s: np.ndarray, fields) -> np.ndarray:
+    """Fuel [kg] per schedule and phase of fuel rates (schedules, intervals) [kg/s], summed as
+    :func:`evaluate` sums (so equal rates give equal fuel, bit for bit)."""
+    fuel = np.atleast_2d(rates_kg_s) * fields.dt_s
+    return np.stack([fuel[:, fields.phase_index == j].sum(axis=1) for j in range(int(fields.phase_index.max()) + 1)],
+                    axis=1)
+
+
+def cold_start_fuel(cold, fields, gears: np.ndarray) -> np.ndarray:
+    """Fuel rates [kg/s] (schedules, intervals) of gear sequences run from a cold start.
+
+    :param cold: the cycle's :class:`~gsi_assess.cold_start.ColdStartRun` (``Prepared.cold``).
+    """
+    return cold.simulate(fields, gears)[0]

@@ -43,7 +43,7 @@ PHASE_LABELS = {"part1": "Part 1", "part2": "Part 2", "total": "the total"}
 
 
 def _definition(plan, schedule) -> str:
-    from .builtins.strategies import R83_READING_LABELS
+    from .builtins.r83_schedule import R83_READING_LABELS
 
     if schedule.strategy == "r83":
         return R83_READING_LABELS[schedule.parameters.get("reading", "times")]
@@ -66,7 +66,7 @@ def _infeasible_phrase(infeasible) -> str:
 
 
 def _limit_phrases(constraints, post_rpm, reserve_min_nm) -> list[str]:
-    from .pipeline import limit_misses
+    from .drivability import limit_misses
 
     return [f"its lowest post-upshift engine speed is {value:.0f} rpm, below the {limit:g} rpm limit"
             if kind == "post_upshift" else f"its lowest torque reserve is {value:.1f} N·m, below the {limit:g} N·m limit"
@@ -92,9 +92,9 @@ def _status(name, s, definition) -> BaselineStatus:
 # ------------------------------------------------------------------ the other reading of R83
 def _r83_reference(plan, prepared, key, cycle_result, judged, legal_reading: str, baseline_name: str):
     """The judged schedule against the other reading of an R83 baseline, simulated on this cycle."""
-    from .builtins.strategies import R83_READINGS, R83Schedule
-    from .pipeline import cold_start_fuel, constraint_violations, fuel_kg_by_phase
-    from .simulate import evaluate
+    from .builtins.r83_schedule import R83_READINGS, R83Schedule
+    from .drivability import constraint_violations
+    from .simulate import cold_start_fuel, evaluate, fuel_kg_by_phase
 
     other = "speeds" if legal_reading == "times" else "times"
     schedule = R83Schedule(f"{baseline_name} (R83 {other})", other)
@@ -129,7 +129,7 @@ def _r83_reference(plan, prepared, key, cycle_result, judged, legal_reading: str
 
 
 def _legal_reference(base, judged, reading: str) -> ReferenceSaving:
-    from .builtins.strategies import R83_READINGS
+    from .builtins.r83_schedule import R83_READINGS
 
     saving = None if judged is None else dict(judged.saving_pct)
     return ReferenceSaving(

@@ -133,8 +133,7 @@ def estimate_work(plan, intervals: list[tuple[int, float]]) -> Workload:
         raise UserError(message, file=plan.loaded.path, field="cycles",
                         line=plan.loaded.document.line_of(("cycles",)),
                         hint="simulate fewer or shorter cycles, or at a lower rate (hz)")
-    simulated = len(plan.schedules) + sum(1 for _, params, *_ in plan.searches
-                                          if getattr(params, "chosen_name", None))
+    simulated = len(plan.schedules) + sum(len(params.proposed_names()) for _, params, *_ in plan.searches)
     for i, (n, _) in enumerate(intervals):
         workload.add([WorkItem("schedule_samples", simulated * n,
                                f"{count(simulated)} schedules × {count(n)} intervals of cycles[{i}]",

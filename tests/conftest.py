@@ -84,7 +84,7 @@ STUDY_CENTER_KMH = [15.1, 32.7, 50.1, 68.5]
 @pytest.fixture(scope="session")
 def nedc_search_setting(registry):
     """The example vehicle (plugin map) on the NEDC automatic trace at 10 Hz, R83 baseline, 1100 rpm limit."""
-    from gsi_assess.builtins.models import QuadraticParams, build_quadratic
+    from gsi_assess.builtins.quadratic_backend import QuadraticParams, build_quadratic
     from gsi_assess.dossier import VehicleSection
     from gsi_assess.nedc import nedc_automatic, nedc_manual
     from gsi_assess.search.common import SearchSetting

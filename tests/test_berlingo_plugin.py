@@ -46,7 +46,7 @@ def test_engine_is_most_efficient_at_low_speed_and_high_load():
 
 
 def test_quadratic_fit_reproduces_the_engine_within_a_few_percent(registry):
-    from gsi_assess.builtins.models import QuadraticParams, build_quadratic
+    from gsi_assess.builtins.quadratic_backend import QuadraticParams, build_quadratic
     from gsi_assess.dossier import VehicleSection
 
     supplied = registry.get("vehicle", "berlingo").load()

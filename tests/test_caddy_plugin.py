@@ -118,18 +118,18 @@ def test_road_load_follows_from_its_stated_assumptions():
 
 
 def test_lookup_model_of_the_plugin_is_its_truth_engine(registry):
-    from gsi_assess.builtins.calibration import LookupParams, build_lookup
+    from gsi_assess.builtins.lookup_backend import LookupParams, build_lookup
     from gsi_assess.calibration.truth import EngineModel
     from gsi_assess.dossier import VehicleSection
 
     supplied = load_caddy()
     vehicle = VehicleSection.model_validate(supplied["vehicle"]).to_vehicle()
 
-    class Paths:  # the plugin gives absolute paths; resolving them is the identity
+    class Paths:  # the plugin names its package resources; gsi-assess would resolve them the same way
         field = "model"
 
         def resolve_path(self, value, field):
-            return Path(value)
+            return resource(value)
 
     lookup = build_lookup(LookupParams.model_validate(supplied["model"]), vehicle, Paths())
     truth = EngineModel.for_vehicle(engine, vehicle)

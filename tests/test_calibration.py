@@ -213,7 +213,7 @@ def test_no_idle_recording_and_no_idle_value_is_refused(berlingo):
 
 # ----------------------------------------------------------------------------- files
 def test_model_file_is_the_quadratic_backends_format(cal_2to4, berlingo, nedc, tmp_path):
-    from gsi_assess.builtins.models import QuadraticSurfaces, build_quadratic, QuadraticParams
+    from gsi_assess.builtins.quadratic_backend import QuadraticParams, QuadraticSurfaces, build_quadratic
 
     vehicle, _ = berlingo
     path = save_model(tmp_path / "model.yaml", cal_2to4)
@@ -228,7 +228,7 @@ def test_model_file_is_the_quadratic_backends_format(cal_2to4, berlingo, nedc, t
 
 
 def test_quadratic_backend_reads_the_model_file_with_its_calibration_block(cal_2to4, berlingo, tmp_path):
-    from gsi_assess.builtins.models import QuadraticSurfaces
+    from gsi_assess.builtins.quadratic_backend import QuadraticSurfaces
 
     doc = yaml.safe_load(save_model(tmp_path / "model.yaml", cal_2to4).read_text(encoding="utf-8"))
     assert len(QuadraticSurfaces.model_validate(doc).surfaces) == 5
@@ -262,7 +262,7 @@ def test_calibration_is_deterministic(berlingo, cal_2to4):
 @pytest.fixture(scope="module")
 def cal_registry():
     """The registry with the calibration backends (registered here until they are built-ins)."""
-    import gsi_assess.builtins.calibration as backends
+    import gsi_assess.builtins.ramp_calibration_backend as backends
     from gsi_assess.plugins import BUILTIN_PLUGINS, build_registry
 
     return build_registry([] if backends.__name__ in BUILTIN_PLUGINS else [backends])

@@ -8,7 +8,7 @@ import yaml
 
 from gsi_assess import hookimpl
 from gsi_assess.cli import main
-from gsi_assess.specs import ModelBackendSpec
+from gsi_assess.contract import ModelBackendSpec
 
 STUDY_WORDS = "may not be used to predict the absolute fuel consumption for a cold test"
 
@@ -68,7 +68,7 @@ class ColdQuadratic:
 class ColdCapablePlugin:
     @hookimpl
     def gsi_assess_vehicle_models(self):
-        from gsi_assess.builtins.models import QuadraticParams, build_quadratic
+        from gsi_assess.builtins.quadratic_backend import QuadraticParams, build_quadratic
 
         class ColdParams(QuadraticParams):
             backend: str = "cold_quadratic"
@@ -107,7 +107,7 @@ def test_a_cold_start_is_simulated_by_the_models_cold_start_capability(cold_runs
     assert result.cycles["cold"].start == "cold"
     assert result.model["cold_start"] == WarmUp().describe()
     for name in ("STD", "C"):
-        hot = artefacts["hot"]["traces"][name]
+        hot = artefacts["hot"].traces[name]
         # Independent computation: the warm trace's fuel rate times the toy factor, summed over the intervals.
         expected_g = float((hot["fuel_rate_kg_s"] * (1 + 0.3 * np.exp(-hot["time_s"] / 200.0))).sum() * 0.1 * 1000)
         cold = result.cycles["cold"].schedules[name]

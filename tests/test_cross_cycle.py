@@ -78,7 +78,7 @@ def test_r83_baseline_on_a_cycle_without_gear_times_is_a_clear_error(tmp_path, r
 
 
 def test_typical_driver_speeds_are_raised_to_the_lowest_drivable_speed(registry):
-    from gsi_assess.builtins.more_strategies import typical_upshift_kmh
+    from gsi_assess.builtins.threshold_schedules import typical_upshift_kmh
     from gsi_assess.dossier import VehicleSection
 
     vehicle = VehicleSection.model_validate(registry.get("vehicle", "berlingo").load()["vehicle"]).to_vehicle()
@@ -90,7 +90,7 @@ def test_typical_driver_speeds_are_raised_to_the_lowest_drivable_speed(registry)
 
 
 def test_gtr15_baseline_uses_the_annex_2_gears_second_by_second(tmp_path, registry):
-    from gsi_assess.builtins.more_strategies import gtr15_vehicle
+    from gsi_assess.builtins.gtr15_schedule import gtr15_vehicle
     from gsi_assess.cycle_data import load_csv_cycle
     from gsi_assess.dossier import VehicleSection
     from gsi_assess.gtr15.algorithm import calculate_gears
@@ -98,7 +98,7 @@ def test_gtr15_baseline_uses_the_annex_2_gears_second_by_second(tmp_path, regist
     path = _dossier(tmp_path, [{"name": "wltc_class3b", "hz": 1, "baseline": "WLTP"}],
                     [{"name": "WLTP", "strategy": "gtr15"}], baseline="WLTP")
     out = run_assessment(path, registry=registry, write=False)
-    gears = out.artefacts["wltc_class3b"]["traces"]["WLTP"]["gear"]
+    gears = out.artefacts["wltc_class3b"].traces["WLTP"]["gear"]
     section = VehicleSection.model_validate(registry.get("vehicle", "berlingo").load()["vehicle"])
     cycle = load_csv_cycle("wltc_class3b")
     ref = calculate_gears(gtr15_vehicle(section), list(cycle.speed_kmh), [589, 433, 455, 323])
@@ -114,8 +114,8 @@ def test_gsi_logic_keeps_its_dwell_time_and_limits(tmp_path, registry):
     path = _dossier(tmp_path, [{"name": "nedc_automatic"}], [{"name": "STD", "strategy": "r83"}, gsi],
                     baseline="STD")
     out = run_assessment(path, registry=registry, write=False)
-    fields = out.artefacts["nedc_automatic"]["fields"]
-    gears = out.artefacts["nedc_automatic"]["traces"]["GSI"]["gear"]
+    fields = out.artefacts["nedc_automatic"].fields
+    gears = out.artefacts["nedc_automatic"].traces["GSI"]["gear"]
     up, down = shift_events(gears[None, :], fields.standstill)
     changes = np.flatnonzero((up | down)[0])
     assert out.result.cycles["nedc_automatic"].schedules["GSI"].feasible
@@ -132,7 +132,7 @@ def test_nedc_optimised_schedule_is_applied_unchanged_on_every_cycle(tmp_path, r
                              "fine_step_kmh": None}])
     r = run_assessment(path, registry=registry, write=False).result
     opt = [c.schedules["OPT"].parameters["upshift_kmh"] for c in r.cycles.values()]
-    assert opt[0] == opt[1] == r.search[0].best.upshift_kmh
+    assert opt[0] == opt[1] == r.search[0].best["upshift_kmh"]
     assert set(r.cycles["cadc_urban"].schedules["OPT"].saving_by_kind_pct) == {"urban"}
 
 

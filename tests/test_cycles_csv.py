@@ -19,7 +19,7 @@ from gsi_assess.cli import main
 from gsi_assess.cycle_data import PHASE_KINDS, CycleDataError, load_csv_cycle, read_cycle_metadata
 from gsi_assess.resources import data_dir
 
-MODULE = "gsi_assess.builtins.more_cycles"
+MODULE = "gsi_assess.builtins.cadc_wltc_cycles"
 
 CADC = ("cadc_urban", "cadc_rural_road", "cadc_motorway_130", "cadc_motorway_150")
 WLTC = ("wltc_class1", "wltc_class2", "wltc_class3a", "wltc_class3b")

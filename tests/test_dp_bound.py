@@ -104,7 +104,7 @@ def test_vectorised_dp_bound_equals_the_reference_bound_to_1e_9_g(setting):
 
 
 def test_vectorised_dp_matches_the_reference_on_a_cycle_without_the_r83_baseline(registry):
-    from gsi_assess.builtins.models import QuadraticParams, build_quadratic
+    from gsi_assess.builtins.quadratic_backend import QuadraticParams, build_quadratic
     from gsi_assess.cycle_data import load_csv_cycle
     from gsi_assess.dossier import VehicleSection
     from gsi_assess.search.common import SearchSetting

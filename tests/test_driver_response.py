@@ -21,7 +21,7 @@ from gsi_assess.driver.situation import advice_situation
 
 def _nedc(outcome):
     art = outcome.artefacts["nedc_automatic"]
-    return art["fields"], art["sequences"]
+    return art.fields, art.sequences
 
 
 def _simulation(outcome, advice="C", fallback="STD"):

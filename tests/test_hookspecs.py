@@ -5,7 +5,8 @@ from __future__ import annotations
 import inspect
 
 from gsi_assess import hookspecs
-from gsi_assess.plugins import KINDS, build_registry
+from gsi_assess.contract import KINDS
+from gsi_assess.plugins import build_registry
 
 
 def _hooks():
@@ -19,7 +20,7 @@ def test_every_hook_is_typed_and_documented():
 
 
 def test_every_hook_feeds_a_registry_kind():
-    assert sorted(KINDS.values()) == sorted(h.__name__ for h in _hooks())
+    assert sorted(k.hook for k in KINDS) == sorted(h.__name__ for h in _hooks())
 
 
 def test_every_hook_is_in_the_readme():

@@ -28,7 +28,7 @@ TORQUE = np.arange(0.0, 201.0, 5.0)
 
 @pytest.fixture(scope="module")
 def berlingo(registry):
-    from gsi_assess.builtins.models import QuadraticParams, build_quadratic
+    from gsi_assess.builtins.quadratic_backend import QuadraticParams, build_quadratic
     from gsi_assess.dossier import VehicleSection
 
     spec = registry.get("vehicle", "berlingo")
@@ -113,7 +113,7 @@ def test_bad_fuel_map_is_refused_naming_line_or_column(fault, edit, field, fragm
 
 
 def test_lookup_backend_in_a_dossier(registry, truth_map, berlingo, nedc, tmp_path):
-    import gsi_assess.builtins.calibration as backends
+    import gsi_assess.builtins.lookup_backend as backends
     from gsi_assess.dossier import load_dossier
     from gsi_assess.pipeline import resolve
     from gsi_assess.plugins import BUILTIN_PLUGINS, build_registry
@@ -167,7 +167,7 @@ def test_brake_full_load_file_is_converted_to_net_torque(berlingo, truth_map):
 def test_brake_map_settings_are_checked(section, fragment):
     from pydantic import ValidationError
 
-    from gsi_assess.builtins.calibration import LookupParams
+    from gsi_assess.builtins.lookup_backend import LookupParams
 
     with pytest.raises(ValidationError) as info:
         LookupParams.model_validate({"backend": "lookup", "file": "map.csv", **section})

@@ -34,7 +34,7 @@ def test_comparison_model_evaluates_the_assessments_gear_sequences(caddy_outcome
     comparison = caddy_outcome.result.model_comparison[0]
     assert comparison.label == "quadratic, calibrated from ramp tests" and comparison.backend == "ramp_calibration"
     names = list(caddy_outcome.result.cycles["nedc_automatic"].schedules)
-    batch = evaluate(gear_fields(art["cycle"], vehicle, quadratic), np.stack([art["traces"][n]["gear"] for n in names]))
+    batch = evaluate(gear_fields(art.cycle, vehicle, quadratic), np.stack([art.traces[n]["gear"] for n in names]))
     for k, name in enumerate(names):
         # Independent: the same recordings calibrated here, the same gear sequence, the kernel's evaluate.
         assert comparison.cycles["nedc_automatic"].schedules[name].fuel_g["total"] == pytest.approx(

@@ -203,7 +203,7 @@ def test_fuel_too_low_for_the_wheel_work_is_impossible(truth, registry, tmp_path
     outcome = run_assessment(_dossier(tmp_path, registry, model={"backend": "lookup", "file": path.name}),
                              registry=registry, write=False)
     w = _warning(outcome, "EFFICIENCY_IMPOSSIBLE")
-    fields = outcome.artefacts["nedc_automatic"]["fields"]
+    fields = outcome.artefacts["nedc_automatic"].fields
     # Independent: positive tractive work over fuel energy (43.1 MJ/kg), the highest over the schedules.
     work = float((np.maximum(fields.force_n, 0) * fields.speed_m_s)[fields.traction].sum() * fields.dt_s)
     best = max(work / (s.fuel_g["total"] / 1000 * 43.1e6)

@@ -159,7 +159,7 @@ def test_a_plugin_reports_through_its_run_context(small_dossier, registry):
     from gsi_assess.pipeline import run_assessment
     from gsi_assess.plugins import build_registry
     from gsi_assess.shifting import GearSequence
-    from gsi_assess.specs import ShiftStrategySpec
+    from gsi_assess.contract import ShiftStrategySpec
 
     class Params(BaseModel):
         model_config = ConfigDict(extra="forbid")

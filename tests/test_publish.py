@@ -22,9 +22,9 @@ SLOW_WRITER = '''
 import os, time
 from pathlib import Path
 from gsi_assess import hookimpl
-from gsi_assess.specs import ReportWriterSpec
+from gsi_assess.contract import ReportWriterSpec
 
-def _slow(result, staging, context):
+def _slow(report, staging):
     (staging / "partial.txt").write_text("half a report")
     Path(os.environ["SLOW_WRITER_READY"]).write_text(str(os.getpid()))
     time.sleep(float(os.environ.get("SLOW_WRITER_SECONDS", "60")))
@@ -163,7 +163,7 @@ def test_two_concurrent_runs_into_one_folder_never_mix_or_delete_a_report(light,
     _wait_for(tmp_path / "ready", failing)
     good = [_start(dossiers[tag], out, env) for tag in ("A", "B")]
     results = [p.communicate(timeout=300) + (p.returncode,) for p in [failing, *good]]
-    assert results[0][2] == 1 and "slow writer fails on purpose" in results[0][1]
+    assert results[0][2] == 2 and "slow writer fails on purpose" in results[0][1]  # a plugin fault: exit 2
     assert [r[2] for r in results[1:]] == [0, 0], results
     assert any("waiting for" in r[1] for r in results[1:])
     numbers = _report_number(out)

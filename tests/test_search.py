@@ -212,8 +212,10 @@ def test_results_hold_chosen_schedule_front_bound_and_gaps(example_outcome):
     bound = next(s for s in r.search if s.strategy == "dp")
     schedules = r.cycles["nedc_automatic"].schedules
     assert schedules["OPT"].origin == "search"
-    assert schedules["OPT"].parameters["upshift_kmh"] == grid.best.upshift_kmh
-    assert schedules["OPT"].fuel_g["total"] == pytest.approx(grid.best.fuel_g["total"], rel=1e-12)
+    assert schedules["OPT"].parameters["upshift_kmh"] == grid.best["upshift_kmh"]
+    assert schedules["OPT"].fuel_g["total"] == pytest.approx(grid.best["fuel_g"]["total"], rel=1e-12)
+    assert grid.proposed == ["OPT"] and bound.proposed == []
+    assert grid.distribution == bound.distribution == "gsi-assess"
     assert len(grid.pareto) > 1
     assert r.cycles["nedc_automatic"].dp_bound_g["total"] == bound.fuel_g["total"]
     for s in schedules.values():

@@ -113,9 +113,9 @@ def test_another_root_is_rejected(signed, tmp_path, capsys):
 
 FAILING_WRITER = '''
 from gsi_assess import hookimpl
-from gsi_assess.specs import ReportWriterSpec
+from gsi_assess.contract import ReportWriterSpec
 
-def _boom(result, staging, context):
+def _boom(report, staging):
     (staging / "partial.txt").write_text("half a report")
     raise RuntimeError("writer exploded half way")
 
@@ -133,8 +133,9 @@ def test_a_step_failing_mid_pipeline_leaves_no_report_files(example_copy, monkey
     example_copy.write_text(text)
     out = example_copy.parent / "OUT"
     code = main([str(example_copy), "-o", str(out), "--test-pki", str(example_copy.parent / "pki")])
-    assert code == 1
-    assert "writer exploded half way" in capsys.readouterr().err
+    assert code == 2  # a third-party plugin's fault: named, no traceback
+    err = capsys.readouterr().err
+    assert "writer exploded half way" in err and "boom_writer" in err and "Traceback" not in err
     assert not out.exists()
 
 
@@ -146,7 +147,7 @@ def test_existing_output_folder_keeps_only_old_files_after_a_failure(example_cop
     out = example_copy.parent / "OUT"
     out.mkdir()
     (out / "old.txt").write_text("earlier run")
-    assert main([str(example_copy), "-o", str(out)]) == 1
+    assert main([str(example_copy), "-o", str(out)]) == 2
     assert sorted(p.name for p in out.iterdir()) == ["old.txt"]
 
 

@@ -15,8 +15,8 @@ from gsi_assess.simulate import evaluate, gear_fields, shift_events
 
 @pytest.fixture(scope="module")
 def berlingo(registry):
+    from gsi_assess.builtins.quadratic_backend import QuadraticParams, build_quadratic
     from gsi_assess.dossier import VehicleSection
-    from gsi_assess.builtins.models import QuadraticParams, build_quadratic
 
     supplied = registry.get("vehicle", "berlingo").load()
     vehicle = VehicleSection.model_validate(supplied["vehicle"]).to_vehicle()

@@ -74,7 +74,7 @@ def test_leverage_equals_the_hat_matrix_diagonal_of_the_raw_design():
 
 
 def test_calibrated_model_file_carries_the_domain_the_ramp_backend_uses(tmp_path):
-    from gsi_assess.builtins.models import QuadraticParams, build_quadratic
+    from gsi_assess.builtins.quadratic_backend import QuadraticParams, build_quadratic
     from gsi_assess.calibration.export import save_model
 
     model = _example_plan().model
@@ -129,8 +129,8 @@ def test_warn_runs_and_states_the_share_computed_outside_the_map(truth, tmp_path
                           extra={"validity": {"outside_domain": "warn"}})
     outcome = run_assessment(path, registry=registry, write=False)
     std = outcome.result.cycles["nedc_automatic"].schedules["STD"]
-    fields = outcome.artefacts["nedc_automatic"]["fields"]
-    trace = outcome.artefacts["nedc_automatic"]["traces"]["STD"]
+    fields = outcome.artefacts["nedc_automatic"].fields
+    trace = outcome.artefacts["nedc_automatic"].traces["STD"]
     # Independent computation: traction samples the gear can drive, at engine speed above 1500 rpm or net
     # torque above 20 N·m (the grid), as a share of STD's fuel.
     cols = np.arange(fields.intervals)
@@ -207,8 +207,8 @@ def test_declared_ranges_of_hand_entered_coefficients_give_the_share_outside(reg
     path = _small_dossier(tmp_path, {**model, "validity": declared}, extra={"validity": {"outside_domain": "warn"}})
     outcome = run_assessment(path, registry=registry, write=False)
     std = outcome.result.cycles["nedc_automatic"].schedules["STD"]
-    trace = outcome.artefacts["nedc_automatic"]["traces"]["STD"]
-    fields = outcome.artefacts["nedc_automatic"]["fields"]
+    trace = outcome.artefacts["nedc_automatic"].traces["STD"]
+    fields = outcome.artefacts["nedc_automatic"].fields
     beyond = fields.traction & (trace["gear"] == 5) & (trace["speed_m_s"] * 3.6 > 100 * (1 + 1e-9))
     assert beyond.any()
     assert std.validity.fuel_pct == pytest.approx(

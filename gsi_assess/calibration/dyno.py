@@ -9,7 +9,7 @@ whole calibration and to test it against a known truth:
   about 70 % (the study's observation), i.e. full-load torque from there on;
 * the engine is a "truth" object with ``fuel_rate_kg_s(omega, net_torque)``,
   ``full_load_net_torque_nm(omega)`` and ``idle_fuel_rate_kg_s()`` (a vehicle plugin
-  offers it as :attr:`gsi_assess.specs.VehicleSpec.truth_engine`);
+  offers it as :attr:`gsi_assess.contract.VehicleSpec.truth_engine`);
 * the fuel is measured like the study's CO2 tracer: tailpipe CO2 concentration with a
   dead time and a first-order lag (analyser transport and response), and the exhaust
   volume flow; or, optionally, as a fuel-flow signal with the same delay and lag;

@@ -1,7 +1,7 @@
 """A known engine as a vehicle model: for known-truth tests and for comparing backends.
 
 A vehicle plugin may offer the engine its data were generated from
-(:attr:`gsi_assess.specs.VehicleSpec.truth_engine`): an object with
+(:attr:`gsi_assess.contract.VehicleSpec.truth_engine`): an object with
 ``fuel_rate_kg_s(omega, net_torque)``, ``full_load_net_torque_nm(omega)`` and
 ``idle_fuel_rate_kg_s()``. :class:`EngineModel` evaluates it exactly, through the gear
 ratios, with the same protocol as every backend.
@@ -56,5 +56,5 @@ def truth_engine_of(registry, vehicle_name: str):
     absent = [m for m in TRUTH_ENGINE_METHODS if not callable(getattr(engine, m, None))]
     if absent:
         raise UserError(f"the truth engine of vehicle {vehicle_name!r} lacks {', '.join(absent)}", field="--vehicle",
-                        hint="see gsi_assess.specs.VehicleSpec.truth_engine")
+                        hint="see gsi_assess.contract.VehicleSpec.truth_engine")
     return engine

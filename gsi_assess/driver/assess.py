@@ -129,16 +129,16 @@ def resolve_driver_model(plan):
 
 def _fallback_sequence(plan, key, cycle_result, art) -> tuple[str, np.ndarray] | tuple[str, None]:
     section = plan.loaded.dossier.driver_response
-    sequences = art["sequences"]
+    sequences = art.sequences
     if section.fallback == "baseline":
         return cycle_result.baseline, sequences[cycle_result.baseline]
     if section.fallback == "typical_driver":
         entry = plan.registry.entry("shift_strategy", "typical_driver")
         params = entry.spec.params_model.model_validate({"name": "typical driver", "strategy": "typical_driver"})
-        ctx = plan.context.at("driver_response.fallback", fields=art["fields"],
-                              baseline_sequence=art["baseline_sequence"])
+        ctx = plan.context.at("driver_response.fallback", fields=art.fields,
+                              baseline_sequence=art.baseline_sequence)
         schedule = entry.spec.build(params, ctx)
-        return "typical driver", schedule.gears(art["cycle"], ctx).gear
+        return "typical driver", schedule.gears(art.cycle, ctx).gear
     return section.fallback, sequences.get(section.fallback)
 
 
@@ -165,7 +165,7 @@ def assess_driver_response(plan, cycles: dict, artefacts: dict, gsi: str | None,
     fuel_props = plan.vehicle.fuel
     for index, (key, cycle_result) in enumerate(cycles.items()):
         art = artefacts[key]
-        if gsi not in art["sequences"]:
+        if gsi not in art.sequences:
             out.not_simulated[key] = f"the GSI schedule {gsi} is not simulated on this cycle"
             continue
         fallback_name, fallback = _fallback_sequence(plan, key, cycle_result, art)
@@ -180,9 +180,9 @@ def assess_driver_response(plan, cycles: dict, artefacts: dict, gsi: str | None,
 def _cycle(plan, key, index, cycle_result, art, gsi, fallback_name, fallback, model, model_uncertainty,
            fuel_props) -> DriverCycleResult:
     section = plan.loaded.dossier.driver_response
-    fields = art["fields"]
-    cycle = art["cycle"]
-    advice = art["sequences"][gsi]
+    fields = art.fields
+    cycle = art.cycle
+    advice = art.sequences[gsi]
     situation = advice_situation(cycle.time_s[:-1], fields.dt_s, fields.speed_m_s, advice, fallback)
     sim = DriverSimulation(fields, situation)
     phases = [p.name for p in cycle.phases]

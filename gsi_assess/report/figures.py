@@ -224,18 +224,21 @@ def fuel_bar_figure(schedules: dict, phases: list) -> str:
     return to_svg(fig)
 
 
-def pareto_figure(searches: list, schedules: dict) -> str:
-    """Fuel against drivability: the searches' Pareto fronts and the assessed schedules (study Figure 11)."""
+def pareto_figure(fronts: list[tuple[str, list]], schedules: dict) -> str:
+    """Fuel against drivability: the searches' Pareto fronts and the assessed schedules (study Figure 11).
+
+    :param fronts: (strategy name, its Pareto points: objects with ``fuel_g`` [g] and ``mean_reserve_Nm`` [N·m]).
+    """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.2, 3.4))
     margins(fig, left=0.7)
     markers = {"grid": ("-", "o", "0.2"), "genetic": ("--", "^", "#1f5fa8")}
-    for search in searches:
-        if getattr(search, "pareto", None):
-            line, marker, colour = markers.get(search.strategy, ("-", ".", "0.5"))
-            ax.plot([p.fuel_g["total"] for p in search.pareto], [p.mean_reserve_Nm for p in search.pareto],
+    for strategy, pareto in fronts:
+        if pareto:
+            line, marker, colour = markers.get(strategy, ("-", ".", "0.5"))
+            ax.plot([p.fuel_g["total"] for p in pareto], [p.mean_reserve_Nm for p in pareto],
                     linestyle=line, marker=marker, markersize=2.5, linewidth=0.8, color=colour,
-                    label=f"Pareto front ({search.strategy})", rasterized=True)
+                    label=f"Pareto front ({strategy})", rasterized=True)
     flagged = False
     for k, (name, s) in enumerate(schedules.items()):
         if s.torque_reserve.mean_Nm is None:

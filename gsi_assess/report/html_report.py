@@ -68,24 +68,26 @@ def hash_text(digest: str) -> Markup:
     return Markup("<wbr>".join(text[i:i + 8] for i in range(0, len(text), 8)))
 
 
-def figure_set(result: AssessmentResult, artefacts: dict, plan) -> dict[str, dict[str, Markup]]:
-    """Every figure of every cycle as inline SVG."""
+def figure_set(report) -> dict[str, dict[str, Markup]]:
+    """Every figure of every cycle of ``report`` (a :class:`~gsi_assess.contract.ReportInput`) as inline SVG."""
+    result = report.result
     out = {}
     for key, cycle_result in result.cycles.items():
-        art = artefacts[key]
-        cycle = art["cycle"]
+        data = report.cycles[key]
+        cycle, traces = data.cycle, data.traces
         window = FIRST_ECE_S if cycle.name.startswith("nedc") else (0.0, min(cycle.duration_s, 400.0))
-        searches = [sr for sr in result.search if sr.cycle == cycle.name]
+        fronts = [(sr.strategy, sr.result.pareto) for sr in report.searches
+                  if sr.cycle == key and getattr(sr.result, "pareto", None)]
         chosen = [s.name for s in cycle_result.schedules.values() if s.origin == "search"]
-        compare = {n: art["traces"][n] for n in [cycle_result.baseline, result.gsi_schedule, *chosen]
-                   if n and n in art["traces"]}
+        compare = {n: traces[n] for n in [cycle_result.baseline, result.gsi_schedule, *chosen] if n and n in traces}
         out[key] = {
-            "pareto": svg_img(figures.pareto_figure(searches, cycle_result.schedules), "Pareto front")
-            if any(getattr(sr, "pareto", None) for sr in searches) else None,
-            "bsfc": svg_img(figures.bsfc_figure(plan.model, plan.vehicle, compare), "engine operating points"),
+            "pareto": svg_img(figures.pareto_figure(fronts, cycle_result.schedules), "Pareto front")
+            if fronts else None,
+            "bsfc": svg_img(figures.bsfc_figure(report.model, report.vehicle, compare), "engine operating points"),
             "cycle": svg_img(figures.cycle_figure(cycle), "speed trace"),
-            "gears": svg_img(figures.gear_figure(art["traces"], window), "gears per schedule"),
-            "engine_speed": svg_img(figures.engine_speed_figure(art["traces"], window, rad_s_to_rpm(plan.vehicle.idle_speed_rad_s)),
+            "gears": svg_img(figures.gear_figure(traces, window), "gears per schedule"),
+            "engine_speed": svg_img(figures.engine_speed_figure(traces, window,
+                                                                rad_s_to_rpm(report.vehicle.idle_speed_rad_s)),
                                     "engine speed per schedule"),
             "fuel": svg_img(figures.fuel_bar_figure(cycle_result.schedules, cycle.phases), "fuel per phase"),
             "window": window,
@@ -101,8 +103,8 @@ def figure_set(result: AssessmentResult, artefacts: dict, plan) -> dict[str, dic
                                         "savings per cycle")}
     if result.validation and result.validation.get("starts"):
         key = result.measurements_cycle
-        art = artefacts[key]
-        cycle = art["cycle"]
+        data = report.cycles[key]
+        cycle = data.cycle
         base = result.baseline
         start = result.validation["starts"][0]
         measured = result.measurements[start]
@@ -112,29 +114,30 @@ def figure_set(result: AssessmentResult, artefacts: dict, plan) -> dict[str, dic
                 running += measured[phase.name][base].mean_g
                 bags.append((phase.end_s, running))
         out[key]["validation"] = svg_img(figures.validation_figure(result.validation), "simulated against measured")
-        out[key]["cumulative"] = svg_img(figures.cumulative_figure(art["traces"][base], cycle.dt_s, bags, base),
+        out[key]["cumulative"] = svg_img(figures.cumulative_figure(data.traces[base], cycle.dt_s, bags, base),
                                       "cumulative fuel")
     return out
 
 
-def _calibration_figures(context: dict) -> dict:
+def _calibration_figures(report) -> dict:
     """The calibration figures (study Figures 2–4), drawn once per run; empty for uncalibrated models."""
-    if "calibration_figures" not in context:
+    def draw():
         from . import calibration_figures
 
-        plan = context["plan"]
-        with _progress(context).step("calibration figures"):
-            context["calibration_figures"] = calibration_figures.figure_set(plan.model, plan.vehicle)
-    return context["calibration_figures"]
+        with report.progress.step("calibration figures"):
+            return calibration_figures.figure_set(report.model, report.vehicle)
+
+    return report.cache.get(("html_report", "calibration_figures"), draw)
 
 
-def _uncertainty_figures(result: AssessmentResult, context: dict) -> dict:
+def _uncertainty_figures(report) -> dict:
     """The figures of the uncertainty and driver-response sections, drawn once per run."""
-    if "uncertainty_figures" not in context:
+    def draw():
         from . import uncertainty_figures
 
-        context["uncertainty_figures"] = uncertainty_figures.figure_set(result)
-    return context["uncertainty_figures"]
+        return uncertainty_figures.figure_set(report.result)
+
+    return report.cache.get(("html_report", "uncertainty_figures"), draw)
 
 
 def cross_cycle_names(result: AssessmentResult) -> list[str]:
@@ -148,45 +151,40 @@ def cross_cycle_names(result: AssessmentResult) -> list[str]:
     return [n for n in names if sum(n in c.schedules for c in result.cycles.values()) >= 2]
 
 
-def _figures(result: AssessmentResult, context: dict) -> dict:
+def _figures(report) -> dict:
     """The figures, drawn once per run and shared by the HTML and PDF writers."""
-    if "figures" not in context:
-        with _progress(context).step("figures"):
-            context["figures"] = figure_set(result, context["artefacts"], context["plan"])
-    return context["figures"]
+    def draw():
+        with report.progress.step("figures"):
+            return figure_set(report)
+
+    return report.cache.get(("html_report", "figures"), draw)
 
 
-def _progress(context: dict):
-    from ..progress import SILENT
-
-    return context.get("progress", SILENT)
+def reproduce_command(report) -> str:
+    return "gsi-assess " + shlex.quote(report.dossier.path.name)
 
 
-def reproduce_command(plan) -> str:
-    return "gsi-assess " + shlex.quote(plan.loaded.path.name)
-
-
-def render_html(result: AssessmentResult, context: dict, *, for_pdf: bool = False, manifest: dict | None = None,
-                signer=None) -> str:
-    plan = context["plan"]
+def render_html(report, *, for_pdf: bool = False, manifest: dict | None = None, signer=None) -> str:
+    """The report as HTML text; ``report`` is a :class:`~gsi_assess.contract.ReportInput`."""
+    result = report.result
     template = environment().get_template("report.html.j2")
     css = (data_dir("templates") / "report.css").read_text(encoding="utf-8")
     return template.render(
         r=result,
         css=Markup(css),
-        figures=_figures(result, context),
+        figures=_figures(report),
         cross_names=cross_cycle_names(result),
-        calibration_figures=_calibration_figures(context),
-        unc_figures=_uncertainty_figures(result, context),
-        command=reproduce_command(plan),
+        calibration_figures=_calibration_figures(report),
+        unc_figures=_uncertainty_figures(report),
+        command=reproduce_command(report),
         for_pdf=for_pdf,
         manifest=manifest,
         signer=None if signer is None else {"subject": signer.common_name, "test": signer.is_test},
-        signing="pdf" in plan.loaded.dossier.outputs.writers,
-        gear_count=plan.vehicle.gear_count,
+        signing=report.signer is not None,
+        gear_count=report.vehicle.gear_count,
     )
 
 
-def write_html(result: AssessmentResult, staging: Path, context: dict) -> list[str]:
-    (staging / REPORT_FILE).write_text(render_html(result, context), encoding="utf-8")
+def write_html(report, staging: Path) -> list[str]:
+    (staging / REPORT_FILE).write_text(render_html(report), encoding="utf-8")
     return [REPORT_FILE]

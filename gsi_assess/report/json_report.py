@@ -21,6 +21,7 @@ def results_json(result: AssessmentResult) -> str:
     return json.dumps(data, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
 
 
-def write_json(result: AssessmentResult, staging: Path, context: dict) -> list[str]:
-    (staging / RESULTS_FILE).write_text(results_json(result), encoding="utf-8")
+def write_json(report, staging: Path) -> list[str]:
+    """Write results.json of ``report`` (a :class:`~gsi_assess.contract.ReportInput`) into ``staging``."""
+    (staging / RESULTS_FILE).write_text(results_json(report.result), encoding="utf-8")
     return [RESULTS_FILE]

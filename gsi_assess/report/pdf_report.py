@@ -10,36 +10,39 @@ from __future__ import annotations
 import datetime as dt
 from pathlib import Path
 
-from ..results import AssessmentResult
 from .json_report import RESULTS_FILE, results_json
 
 REPORT_FILE = "report.pdf"
 
 
-def attachment_name(given: str, resolved: Path, base_dir: Path) -> str:
-    """Name of an input inside the PDF: its path relative to the dossier where possible."""
+def attachment_name(given: str, resolved: Path, base_dir: Path, package: str | None = None) -> str:
+    """Name of an input inside the PDF: its path relative to the dossier where possible; a plugin's
+    resource as ``plugins/PACKAGE/PATH``."""
+    if package is not None:
+        return f"plugins/{package}/{given}"
     try:
         return resolved.resolve().relative_to(base_dir.resolve()).as_posix()
     except ValueError:
         return f"external/{resolved.name}"
 
 
-def attachments_for(result: AssessmentResult, plan) -> list[tuple[str, bytes, str]]:
-    """(name, bytes, description) of the dossier, every input file and results.json.
+def attachments_for(report) -> list[tuple[str, bytes, str]]:
+    """(name, bytes, description) of the dossier, every input file and results.json of ``report``
+    (a :class:`~gsi_assess.contract.ReportInput`).
 
     :raises UserError: if any of them holds key material (a private key, a PKCS#12 bundle).
     """
     from ..signing.authority import refuse_key_material
 
-    loaded = plan.loaded
+    loaded = report.dossier
     items = [(loaded.path.name, loaded.path.read_bytes(), "dossier")]
     seen = {loaded.path.name}
-    for role, given, path in plan.context.inputs:
-        name = attachment_name(given, path, loaded.base_dir)
+    for source in report.inputs:
+        name = attachment_name(source.given, source.path, loaded.base_dir, source.package)
         if name not in seen:
             seen.add(name)
-            items.append((name, path.read_bytes(), f"input {given}, named by {role}"))
-    items.append((RESULTS_FILE, results_json(result).encode("utf-8"), "results of this assessment"))
+            items.append((name, source.path.read_bytes(), f"input {source.given}, named by {source.role}"))
+    items.append((RESULTS_FILE, results_json(report.result).encode("utf-8"), "results of this assessment"))
     for name, data, _ in items:
         refuse_key_material(name, data, file=str(loaded.path))
     return items
@@ -59,24 +62,22 @@ def render_and_sign(html: str, attachments, signer, signing, *, fixed_time, loca
                         signing_time=dt.datetime.now(dt.timezone.utc).replace(microsecond=0))
 
 
-def write_pdf(result: AssessmentResult, staging: Path, context: dict) -> list[str]:
-    """Write the signed report.pdf, signed with the authority's key (``context["signer"]``)."""
+def write_pdf(report, staging: Path) -> list[str]:
+    """Write the signed report.pdf, signed with the authority's key (``report.signer``)."""
     from ..signing.manifest import build_manifest
     from .html_report import render_html
 
-    plan = context["plan"]
-    d = plan.loaded.dossier
-    signer, signing = context.get("signer"), context.get("signing")
+    d = report.dossier.dossier
+    signer, signing = report.signer, report.signing
     if signer is None or signing is None:
-        raise plan.context.error("the pdf writer signs its report, but no signing key is configured",
-                                 field="outputs.writers",
-                                 hint="the authority gives its key with --settings FILE or a TEST key with "
-                                      "--test-pki DIR")
-    attachments = attachments_for(result, plan)
+        raise report.error("the pdf writer signs its report, but no signing key is configured",
+                           field="outputs.writers",
+                           hint="the authority gives its key with --settings FILE or a TEST key with --test-pki DIR")
+    attachments = attachments_for(report)
     manifest = build_manifest(attachments)
-    html = render_html(result, context, for_pdf=True, manifest=manifest, signer=signer)
+    html = render_html(report, for_pdf=True, manifest=manifest, signer=signer)
     report_day = dt.datetime.combine(d.assessment.report_date, dt.time(12, 0), tzinfo=dt.timezone.utc)
     signed = render_and_sign(html, attachments, signer, signing, fixed_time=report_day,
-                             location=d.assessment.place, progress=context.get("progress"))
+                             location=d.assessment.place, progress=report.progress)
     (staging / REPORT_FILE).write_bytes(signed)
     return [REPORT_FILE]

@@ -22,20 +22,19 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
+from ..contract import SearchParams
 from ..errors import UserError
-from ..params import ParamsModel
 from ..workload import WorkItem, count
 from ..simulate import evaluate, shift_events
 from ..units import G_PER_KG, RPM_PER_RAD_S
 from .common import SearchSetting, fuel_dict
 from .outcome import DpBoundResult
 
-
 INFEASIBLE_PENALTY_KG = 1.0e3
 """Cost of one interval outside the limits: far above the fuel of any cycle."""
 
 
-class DpParams(ParamsModel):
+class DpParams(SearchParams):
     """Dynamic-programming lower bound on fuel over all gear sequences."""
 
     strategy: Literal["dp"] = "dp"
@@ -154,7 +153,6 @@ def run_dp(setting: SearchSetting, params: DpParams, field: str = "search") -> t
     post = batch.min_post_upshift_speed_rad_s[0]
     reserve = batch.reserve_min_nm[0]
     result = DpBoundResult(
-        cycle=setting.cycle.name,
         min_dwell_s=params.min_dwell_s,
         fuel_g=fuel_dict(setting.phase_names, batch.fuel_kg_by_phase[0]),
         verified_fuel_g=float(batch.fuel_kg[0] * G_PER_KG),

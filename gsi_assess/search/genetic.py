@@ -14,9 +14,10 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
-from ..params import Name, ParamsModel
+from ..params import Name
 from ..workload import WorkItem, count
 
+from ..contract import SearchParams
 from ..errors import UserError
 from ..units import KMH_PER_M_S
 from .common import SearchSetting, found
@@ -25,7 +26,7 @@ from .outcome import GeneticSearchResult
 from .pareto import pareto_indices
 
 
-class GeneticParams(ParamsModel):
+class GeneticParams(SearchParams):
     """NSGA-II over continuous upshift speeds, within the grid's ranges."""
 
     strategy: Literal["genetic"] = "genetic"
@@ -56,6 +57,9 @@ class GeneticParams(ParamsModel):
                      f"population {count(self.population)} × {count(setting.intervals)} intervals held at once",
                      field=f"{where}.population"),
         ]
+
+    def proposed_names(self) -> list[str]:
+        return [self.chosen_name]
 
 
 def _evaluate_rows(problem, x, bands, rows):
@@ -136,7 +140,7 @@ def run_genetic(setting: SearchSetting, params: GeneticParams, field: str = "sea
     front_i = idx[pareto_indices(total, reserve[idx])]
     front = [found(setting, xs[i], fuel[i], reserve[i], post[i]) for i in front_i]
     return GeneticSearchResult(
-        cycle=setting.cycle.name, algorithm="NSGA-II (pymoo)", seed=params.seed, population=params.population,
+        algorithm="NSGA-II (pymoo)", seed=params.seed, population=params.population,
         generations=params.generations, evaluations=evaluations,
         bounds_kmh=[[float(lo * KMH_PER_M_S), float(hi * KMH_PER_M_S)] for lo, hi in zip(lower, upper)],
         best=best, pareto=front,

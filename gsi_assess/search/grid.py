@@ -25,8 +25,9 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from ..contract import SearchParams
 from ..errors import UserError
-from ..params import Name, ParamsModel
+from ..params import Name
 from ..workload import WorkItem, count
 from ..units import KMH_PER_M_S
 from .common import RISING_TOLERANCE_M_S, SearchSetting, found, simulate_thresholds
@@ -43,7 +44,7 @@ DRIVABILITY_METRIC = ("mean torque reserve [N·m] over the intervals under posit
                       "drivable); it decomposes per threshold like fuel, so it is exact on every schedule")
 
 
-class GridParams(ParamsModel):
+class GridParams(SearchParams):
     """Exhaustive search over discretised upshift points."""
 
     strategy: Literal["grid"] = "grid"
@@ -91,6 +92,9 @@ class GridParams(ParamsModel):
                      f"{count(per_gear)}² candidate pairs × {max(switches - 1, 0)} gears × "
                      f"{count(setting.intervals)} intervals", field=f"{where}.step_rpm"),
         ]
+
+    def proposed_names(self) -> list[str]:
+        return [self.chosen_name]
 
 
 def grid_candidates(setting: SearchSetting, params: GridParams, center_kmh: list[float]) -> list[np.ndarray]:
@@ -517,7 +521,6 @@ def run_grid(setting: SearchSetting, params: GridParams, field: str = "search", 
         if params.fine_step_kmh else None
 
     return GridSearchResult(
-        cycle=setting.cycle.name,
         center_kmh=[float(c) for c in center],
         center_source=center_source,
         step_rpm=params.step_rpm, above_rpm=params.above_rpm, below_rpm=params.below_rpm,

@@ -17,9 +17,10 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
-from ..params import Name, ParamsModel
+from ..params import Name
 from ..workload import WorkItem, count
 
+from ..contract import SearchParams
 from ..errors import UserError
 from ..gsi_logic import gsi_gears
 from ..simulate import evaluate
@@ -28,7 +29,7 @@ from .common import SearchSetting, fuel_dict
 from .outcome import Out
 
 
-class GsiSearchParams(ParamsModel):
+class GsiSearchParams(SearchParams):
     """Grid over the GSI logic's parameters."""
 
     strategy: Literal["gsi_logic"] = "gsi_logic"
@@ -51,23 +52,28 @@ class GsiSearchParams(ParamsModel):
                      f"{what} × {count(setting.intervals)} intervals", field=setting.field),
         ]
 
+    def proposed_names(self) -> list[str]:
+        return [self.chosen_name]
+
 
 class GsiCalibration(Out):
-    min_reserve_Nm: float
-    min_upshift_rpm: float
-    dwell_s: float
-    fuel_g: dict[str, float]
-    feasible: bool
-    min_post_upshift_rpm: float | None
-    mean_reserve_Nm: float | None
+    """One combination of the GSI logic's parameters and what it gave on the searched cycle."""
+
+    min_reserve_Nm: float = Field(description="Torque reserve the recommended gear must leave [N·m].")
+    min_upshift_rpm: float = Field(description="Lowest engine speed after a recommended upshift [rpm].")
+    dwell_s: float = Field(description="Minimum time between two recommendations [s].")
+    fuel_g: dict[str, float] = Field(description="Fuel per phase and 'total' [g].")
+    feasible: bool = Field(description="True when no sample is infeasible.")
+    min_post_upshift_rpm: float | None = Field(description="Lowest engine speed right after an upshift [rpm].")
+    mean_reserve_Nm: float | None = Field(description="Mean torque reserve under traction [N·m].")
 
 
 class GsiSearchResult(Out):
-    strategy: Literal["gsi_logic"] = "gsi_logic"
-    cycle: str
-    candidates: int
-    viable: int
-    best: GsiCalibration | None
+    """Result block of the ``gsi_logic`` search: a grid over the GSI logic's parameters."""
+
+    candidates: int = Field(description="Combinations tried.")
+    viable: int = Field(description="Combinations feasible within the constraints.")
+    best: GsiCalibration | None = Field(description="Lowest-fuel viable combination; proposed under chosen_name.")
     evaluated: list[GsiCalibration] = Field(description="Every combination tried, in grid order.")
 
 
@@ -98,5 +104,5 @@ def run_gsi_search(setting: SearchSetting, params: GsiSearchParams, field: str =
         raise UserError(f"no GSI calibration of the {len(combos)} tried is feasible within the constraints",
                         field=field, hint="widen the parameter lists or relax the constraints")
     best = min(ok, key=lambda e: (e.fuel_g["total"], e.min_reserve_Nm, e.min_upshift_rpm, e.dwell_s))
-    return GsiSearchResult(cycle=setting.cycle.name, candidates=len(combos), viable=len(ok), best=best,
+    return GsiSearchResult(candidates=len(combos), viable=len(ok), best=best,
                            evaluated=evaluated)

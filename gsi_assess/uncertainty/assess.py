@@ -248,8 +248,8 @@ def assess_uncertainty(plan, cycles: dict, artefacts: dict) -> tuple[Uncertainty
     fuel = plan.vehicle.fuel
     for key, cycle_result in cycles.items():
         art = artefacts[key]
-        evaluation = model_uncertainty.evaluate(art["fields"], art["sequences"])
-        phases = art["cycle"].phases
+        evaluation = model_uncertainty.evaluate(art.fields, art.sequences)
+        phases = art.cycle.phases
         names = [p.name for p in phases]
         kinds = [p.kind for p in phases]
         distance = [p.distance_km for p in cycle_result.phases]

@@ -7,7 +7,7 @@ from pathlib import Path
 import yaml
 
 from gsi_assess import hookimpl
-from gsi_assess.specs import VehicleSpec
+from gsi_assess.contract import VehicleSpec
 
 HERE = Path(__file__).resolve().parent
 
@@ -25,7 +25,7 @@ def truth_engine():
     """The engine the Berlingo's fuel map was generated from: the "truth" for the virtual dynamometer.
 
     Returns the :mod:`gsi_assess_berlingo.engine` module, which offers what
-    :attr:`gsi_assess.specs.VehicleSpec.truth_engine` asks for:
+    :attr:`gsi_assess.contract.VehicleSpec.truth_engine` asks for:
     ``fuel_rate_kg_s(omega, net_torque)`` [kg/s] at engine speed [rad/s] and net engine torque
     [N·m], ``full_load_net_torque_nm(omega)`` [N·m] and ``idle_fuel_rate_kg_s()`` [kg/s]
     (and ``DISPLACEMENT_M3``, which the virtual dynamometer's exhaust-flow model uses).

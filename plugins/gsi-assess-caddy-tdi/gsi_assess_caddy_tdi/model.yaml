@@ -2,7 +2,7 @@
 # MEASURED hot (fully warmed) fuel map of the VW 1.9 TDI (data/SOURCES.md). The map is in brake
 # (crankshaft) torque, as an engine dynamometer measures it; the backend looks it up at
 # net torque / 0.92 (the driveline efficiency vehicle.yaml explains).
-# File names are relative to this plugin's package; the plugin resolves them when it loads.
+# File names are relative to this plugin's package: gsi-assess reads them as its package resources.
 backend: lookup
 file: data/fuel_map_hot.csv
 map_torque: brake

@@ -8,11 +8,9 @@ from pathlib import Path
 import yaml
 
 from gsi_assess import hookimpl
-from gsi_assess.specs import VehicleSpec
+from gsi_assess.contract import VehicleSpec
 
 PACKAGE = "gsi_assess_caddy_tdi"
-MODEL_FILE_FIELDS = ("file", "full_load_file", "cold_map_file")
-"""Fields of model.yaml (and of its cold_start section) that name one of the plugin's data files."""
 
 
 def resource(name: str) -> Path:
@@ -25,19 +23,15 @@ def _read(name: str) -> dict:
 
 
 def load_caddy() -> dict:
-    """Vehicle and model sections, in dossier format; the model's data files resolved inside the package."""
-    model = _read("model.yaml")
-    for section in (model, model.get("cold_start") or {}):
-        for key in MODEL_FILE_FIELDS:
-            if key in section:
-                section[key] = str(resource(section[key]))
-    return {"vehicle": _read("vehicle.yaml"), "model": model}
+    """Vehicle and model sections, in dossier format. The model's file names (``data/...``) stay relative:
+    gsi-assess reads them as resources of this package and records them by package and path."""
+    return {"vehicle": _read("vehicle.yaml"), "model": _read("model.yaml")}
 
 
 def truth_engine():
     """The measured engine as the virtual dynamometer's "truth": :mod:`gsi_assess_caddy_tdi.engine`.
 
-    It offers what :attr:`gsi_assess.specs.VehicleSpec.truth_engine` asks for —
+    It offers what :attr:`gsi_assess.contract.VehicleSpec.truth_engine` asks for —
     ``fuel_rate_kg_s(omega, net_torque)``, ``full_load_net_torque_nm(omega)``,
     ``idle_fuel_rate_kg_s()`` and ``DISPLACEMENT_M3`` — straight from the measured hot map,
     so ``gsi-assess dyno simulate --vehicle caddy-tdi`` records ramp tests of the real engine.

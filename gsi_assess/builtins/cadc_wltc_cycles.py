@@ -9,8 +9,8 @@ from __future__ import annotations
 from functools import partial
 
 from gsi_assess import hookimpl
+from gsi_assess.contract import CycleSpec
 from gsi_assess.cycle_data import load_csv_cycle, read_cycle_metadata
-from gsi_assess.specs import CycleSpec
 
 CSV_CYCLES = (
     "cadc_urban",

@@ -1,4 +1,4 @@
-"""Built-in vehicle-model backends."""
+"""Built-in vehicle-model backend ``quadratic``: the study's fuel surfaces, one per gear."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from gsi_assess import hookimpl
+from gsi_assess.contract import ModelBackendSpec
 from gsi_assess.models.quadratic import QuadraticModel, coefficients_to_si
 from gsi_assess.models.validity import ValiditySection, surface_domain
-from gsi_assess.specs import ModelBackendSpec
 from gsi_assess.units import G_PER_KG
 from gsi_assess.validation import validate
 from gsi_assess.yamlsource import read_yaml
