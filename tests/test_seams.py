@@ -5,17 +5,8 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "gsi_assess"
-
-KNOWN_CYCLES: set[frozenset[str]] = {
-    # The signed-PDF writer checks its own signature with the verifier, which reads the manifest the
-    # writer defines; the manifest is moving to a module of its own.
-    frozenset({"gsi_assess.signing.pdf", "gsi_assess.signing.verify"}),
-}
-"""Cycles known and being broken elsewhere; each must still exist (so the exception is removed with it)."""
-
 
 def _module_name(path: Path) -> str:
     parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
@@ -118,15 +109,8 @@ def test_the_import_graph_sees_lazy_imports():
 
 
 def test_no_import_cycles_among_the_package_modules():
-    found = [frozenset(c) for c in cycles(import_graph())]
-    unexpected = [sorted(c) for c in found if c not in KNOWN_CYCLES]
-    assert not unexpected, f"import cycles: {unexpected}"
-
-
-@pytest.mark.parametrize("known", sorted(KNOWN_CYCLES, key=sorted))
-def test_each_known_cycle_still_exists_or_its_exception_goes(known):
-    assert known in {frozenset(c) for c in cycles(import_graph())}, \
-        f"the cycle {sorted(known)} is gone: remove it from KNOWN_CYCLES"
+    found = cycles(import_graph())
+    assert not found, f"import cycles: {found}"
 
 
 def _builtin_names() -> set[str]:
