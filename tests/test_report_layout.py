@@ -151,14 +151,11 @@ def page_problems(document) -> list[str]:
 
 
 @pytest.fixture(scope="module")
-def example_html(registry):
-    """The example's report, as the PDF writer renders it (for_pdf=True)."""
-    import gsi_assess
+def example_html(example_outcome):
+    """The example's report, as the PDF writer renders it (for_pdf=True), from what the writers receive."""
     from gsi_assess.report.html_report import render_html
 
-    assessment = gsi_assess.load(REPO / "examples" / "berlingo" / "dossier.yaml", registry=registry)
-    results = assessment.run()
-    return render_html(results.result, {"plan": assessment.plan, "artefacts": results.artefacts}, for_pdf=True)
+    return render_html(example_outcome.report, for_pdf=True)
 
 
 @pytest.fixture(scope="module")
