@@ -359,7 +359,7 @@ def build_schedule(strategy: Entry, params, context: RunContext):
 def _cycle_phases(plan: Plan, index: int):
     """Phases of the dossier's cycle ``index`` (a recorded trip is read for them)."""
     entry, cycle_entry, _ = plan.cycles[index]
-    return load_cycle_of(plan, index)[0].phases if entry.name == "csv" else _phases_of(cycle_entry)
+    return load_cycle_of(plan, index)[0].phases if entry.file is not None else _phases_of(cycle_entry)
 
 
 def _phases_of(cycle_entry):
