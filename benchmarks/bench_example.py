@@ -148,7 +148,11 @@ def _after_matplotlib(timers: Timers):
 def instrument(timers: Timers) -> None:
     """Time the pipeline's steps, the searches, the writers and the figures (by module attribute)."""
     from gsi_assess import pipeline
-    from gsi_assess.builtins import search, writers
+    try:  # the built-in modules' names since the typed plugin contract; before it, search and writers
+        from gsi_assess.builtins import report_writers as writers
+        from gsi_assess.builtins import searches as search
+    except ImportError:
+        from gsi_assess.builtins import search, writers
     from gsi_assess.report import html_report
 
     for name, label in (("load_dossier", "load_dossier"), ("build_registry", "plugins"), ("resolve", "resolve"),

@@ -135,9 +135,9 @@ def test_start_cold_without_cold_start_data_is_refused_quoting_the_study(tmp_pat
     d = _dossier([_cold("cold", 25.0)])
     model = load_caddy()["model"]
     model.pop("cold_start")  # the measured hot map alone: a warm engine
-    for key in ("file", "full_load_file"):
-        shutil.copy(model[key], tmp_path)
-        model[key] = resource(f"data/{model[key].rsplit('/', 1)[-1]}").name
+    for key in ("file", "full_load_file"):  # the plugin's resources, copied beside the dossier
+        shutil.copy(resource(model[key]), tmp_path)
+        model[key] = resource(model[key]).name
     d["model"] = model
     assert main(["validate", str(_write(tmp_path, d))]) == 2
     err = capsys.readouterr().err
@@ -174,13 +174,10 @@ def test_a_heat_capacity_fit_out_of_reach_is_refused_with_what_it_can_reach(tmp_
 
 # ------------------------------------------------------------------ the report
 @pytest.fixture(scope="module")
-def caddy_html(registry, caddy_outcome):
-    from gsi_assess.dossier import load_dossier
-    from gsi_assess.pipeline import resolve
+def caddy_html(caddy_outcome):
     from gsi_assess.report.html_report import render_html
 
-    plan = resolve(load_dossier(CADDY), registry)
-    return render_html(caddy_outcome.result, {"plan": plan, "artefacts": caddy_outcome.artefacts})
+    return render_html(caddy_outcome.report)
 
 
 def test_report_has_the_cold_start_sections_with_hot_and_cold_savings(caddy_outcome, caddy_html):

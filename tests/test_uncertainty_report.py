@@ -9,15 +9,10 @@ from gsi_assess.report.html_report import fmt
 
 
 @pytest.fixture(scope="module")
-def example_html(registry, example_outcome):
-    from conftest import EXAMPLE
-
-    from gsi_assess.dossier import load_dossier
-    from gsi_assess.pipeline import resolve
+def example_html(example_outcome):
     from gsi_assess.report.html_report import render_html
 
-    plan = resolve(load_dossier(EXAMPLE), registry)
-    return render_html(example_outcome.result, {"plan": plan, "artefacts": example_outcome.artefacts})
+    return render_html(example_outcome.report)
 
 
 def _iv(interval, digits=2):
