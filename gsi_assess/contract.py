@@ -1,6 +1,6 @@
 """The plugin contract: what each kind of plugin contributes, what it receives and what it returns.
 
-gsi-assess has six kinds of extension point. A plugin contributes items of a
+gsi-assess has seven kinds of extension point. A plugin contributes items of a
 kind by implementing the kind's hook (:mod:`gsi_assess.hookspecs`), which
 returns a **list of specs** — the frozen records defined here. Built-in items
 are contributed exactly the same way (:mod:`gsi_assess.builtins`).
@@ -14,6 +14,7 @@ vehicle-model backend  :class:`ModelBackendSpec`   ``model.backend``
 shift strategy         :class:`ShiftStrategySpec`  ``schedules[].strategy``
 search strategy        :class:`SearchStrategySpec` ``search[].strategy``
 report writer          :class:`ReportWriterSpec`   ``outputs.writers``
+driver model           :class:`DriverModelSpec`    ``driver_response.model``
 =====================  ==========================  ================================================
 
 Every spec is checked when it is created (:meth:`validate`): a wrong field
@@ -52,6 +53,7 @@ if TYPE_CHECKING:
     import numpy as np
 
     from .context import RunContext
+    from .driver.situation import AdviceSituation
     from .cycle import DriveCycle
     from .dossier import CycleEntry, LoadedDossier, VehicleSection
     from .results import AssessmentResult, PluginUse
@@ -633,6 +635,73 @@ class ReportWriterSpec(Spec):
 
 
 # ==========================================================================
+# Driver models
+# ==========================================================================
+@runtime_checkable
+class DriverModel(Protocol):
+    """What a driver model's ``build`` returns: how simulated drivers respond to the indicator's advice.
+
+    On each cycle the pipeline gives it an :class:`~gsi_assess.driver.situation.AdviceSituation`:
+    the advised gear (the GSI schedule's) and the fallback gear (what the driver does without the
+    indicator) of every interval, the **advice segments** where they differ and the **advice
+    events** (segment starts and changes of the advised gear inside one), time [s] and road speed
+    [m/s]. A simulated driver drives, in every interval, either the advised gear or the fallback:
+    the model decides which. Every advice followed at once must give the advice itself and none the
+    fallback itself (the pipeline relies on both limits).
+    """
+
+    def follow(self, situation: "AdviceSituation", rng: "np.random.Generator", drivers: int) -> "np.ndarray":
+        """For ``drivers`` simulated drivers, True where a driver is in the advised gear and False where they
+        keep the fallback: a bool array (drivers, intervals). Random draws come from ``rng`` only, so a seed
+        gives the same drivers. The pipeline calls it for blocks of drivers."""
+        ...
+
+    def at_compliance(self, compliance: float) -> "DriverModel":
+        """The same model with its compliance (the share of advice followed, 0…1) set: the points of the
+        saving-against-compliance curve."""
+        ...
+
+    @property
+    def compliance(self) -> float:
+        """The compliance this model assumes (0…1), where the assessed drivers sit on that curve."""
+        ...
+
+    def describe(self) -> dict:
+        """The model's parameters, JSON-ready: the assumptions results.json and the report state."""
+        ...
+
+    # Optional, for speed: ``switches(situation, rng, drivers)`` -> int array (drivers, segments), the
+    # interval from which each driver follows each advice segment to its end (at or past the segment's end:
+    # not followed). A model whose drivers keep to an advice once they follow it may offer it; the Monte
+    # Carlo then costs a few operations per driver and segment instead of per interval.
+
+
+@dataclass(frozen=True)
+class DriverModelSpec(Spec):
+    """A driver model: a rule for how drivers respond to the indicator's advice.
+
+    The dossier's ``driver_response.model`` names it; ``params_model``
+    validates that section's fields other than the pipeline's own
+    (``enabled``, ``fallback``, ``drivers``, ``curve_points``,
+    ``curve_drivers``, ``seed``) plus ``model`` itself — every parameter is
+    an assumption about drivers, so give each a documented default and its
+    basis in the field description. ``build(params, context)`` returns a
+    :class:`DriverModel`; ``context.field`` is ``driver_response``.
+    """
+
+    kind: ClassVar[str] = "driver_model"
+    name: str
+    params_model: type[BaseModel]
+    build: Callable[[BaseModel, "RunContext"], DriverModel]
+    description: str = ""
+
+    def validate(self) -> None:
+        super().validate()
+        _check_model(self.params_model, f"driver model {self.name!r}: params_model")
+        _check_callable(self.build, f"driver model {self.name!r}: build", 2)
+
+
+# ==========================================================================
 # The kinds
 # ==========================================================================
 @dataclass(frozen=True)
@@ -664,6 +733,8 @@ KINDS: tuple[Kind, ...] = (
          "search strategies", "search[].strategy"),
     Kind("report_writer", "gsi_assess_report_writers", ReportWriterSpec, "report writer", "report writers",
          "outputs.writers"),
+    Kind("driver_model", "gsi_assess_driver_models", DriverModelSpec, "driver model", "driver models",
+         "driver_response.model"),
 )
 """Every kind, in the order ``gsi-assess plugins`` lists them."""
 

@@ -74,7 +74,7 @@ def dossier_reference() -> str:
 
     text = model_table(Dossier)
     registry = build_registry(load_entry_points=False)
-    text += "### Plugin sections\n\nThe `model` section and each `schedules` entry are validated by the plugin they name.\n\n"
+    text += "### Plugin sections\n\nThe `model` section, each `schedules` and `search` entry and the driver model's fields of `driver_response` are validated by the plugin they name.\n\n"
     from .measurements import MeasurementsSection
 
     text += model_table(MeasurementsSection, title="section `measurements`")
@@ -84,6 +84,8 @@ def dossier_reference() -> str:
         text += model_table(entry.spec.params_model, title=f"model backend `{entry.name}`")
     for entry in registry.entries("shift_strategy"):
         text += model_table(entry.spec.params_model, title=f"shift strategy `{entry.name}`")
+    for entry in registry.entries("driver_model"):
+        text += model_table(entry.spec.params_model, title=f"driver model `{entry.name}`")
     return text.rstrip() + "\n"
 
 

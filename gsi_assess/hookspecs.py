@@ -31,6 +31,7 @@ from . import PROJECT_NAME
 if TYPE_CHECKING:
     from .contract import (
         CycleSpec,
+        DriverModelSpec,
         ModelBackendSpec,
         ReportWriterSpec,
         SearchStrategySpec,
@@ -114,6 +115,23 @@ def gsi_assess_search_strategies() -> list["SearchStrategySpec"]:
     in results.json) and the schedules it proposes (simulated on every cycle).
 
     :returns: one :class:`~gsi_assess.contract.SearchStrategySpec` per strategy.
+    """
+
+
+# --------------------------------------------------------------------------
+# Driver response: what real drivers do with the advice
+# --------------------------------------------------------------------------
+@hookspec
+def gsi_assess_driver_models() -> list["DriverModelSpec"]:
+    """Driver models (e.g. ``advice_follower``): how simulated drivers respond to the indicator.
+
+    Called once when the registry is built; the dossier's
+    ``driver_response.model`` selects one, whose ``params_model`` validates
+    its assumptions and whose ``build(params, context)`` returns a
+    :class:`~gsi_assess.contract.DriverModel`. The pipeline simulates its
+    drivers on every cycle where the GSI schedule runs.
+
+    :returns: one :class:`~gsi_assess.contract.DriverModelSpec` per model.
     """
 
 

@@ -107,6 +107,8 @@ class Plan:
     """(label, backend name, model) of the dossier's comparison models."""
     driver_model: Any = None
     """The dossier's driver model, built (None when switched off)."""
+    driver_entry: Any = None
+    """Its registry entry."""
     comparison_entries: list = field(default_factory=list)
     """Registry entries of their backends, in the same order."""
 
@@ -820,6 +822,8 @@ def compute(plan: Plan) -> Computation:
         use(entry)
     for _, strategy, _ in extra:
         use(strategy)
+    if plan.driver_model is not None:
+        use(plan.driver_entry)
 
     inputs = [InputFile(role="dossier", path=plan.loaded.path.name, sha256=plan.loaded.sha256)]
     for source in plan.context.inputs:

@@ -63,6 +63,7 @@ BUILTIN_PLUGINS = (
     "gsi_assess.builtins.gsi_logic_schedule",
     "gsi_assess.builtins.searches",
     "gsi_assess.builtins.report_writers",
+    "gsi_assess.builtins.driver_models",
 )
 """Modules of the built-in plugins, in registration order."""
 

@@ -183,3 +183,78 @@ def test_a_model_that_only_gives_follow_masks_gets_the_same_drivers(example_outc
     general, general_followed = sim.run(MaskOnly(model), np.random.default_rng(3), 200, "driver_response")
     np.testing.assert_allclose(general, fast, rtol=1e-12)
     np.testing.assert_allclose(general_followed, fast_followed, rtol=0, atol=1e-12)
+
+
+# ------------------------------------------------------------------ the plugin kind
+def test_driver_models_are_a_plugin_kind_with_builtins(registry, capsys):
+    from gsi_assess.contract import DriverModelSpec, kind
+
+    assert kind("driver_model").hook == "gsi_assess_driver_models"
+    entries = {e.name: e for e in registry.entries("driver_model")}
+    assert set(entries) >= {"advice_follower", "follower_share"}
+    assert all(isinstance(e.spec, DriverModelSpec) for e in entries.values())
+    assert entries["advice_follower"].provider.distribution == "gsi-assess"
+    assert main(["plugins"]) == 0
+    assert "driver models (" in capsys.readouterr().out
+
+
+def test_a_driver_model_spec_that_breaks_the_contract_says_what_to_fix():
+    from gsi_assess.contract import DriverModelSpec, SpecError
+
+    with pytest.raises(SpecError, match="params_model must be a pydantic model class"):
+        DriverModelSpec("bad", dict, lambda params, context: None, "no params model")
+    with pytest.raises(SpecError, match="build must accept 2"):
+        DriverModelSpec("bad", AdviceFollowerParams, lambda params: None, "build takes one argument")
+
+
+def test_a_third_party_driver_model_is_used_by_a_dossier_and_recorded(example_copy):
+    import types
+
+    from pydantic import Field
+
+    from gsi_assess import hookimpl
+    from gsi_assess.contract import DriverModelSpec
+    from gsi_assess.params import ParamsModel
+    from gsi_assess.pipeline import run_assessment
+    from gsi_assess.plugins import build_registry
+
+    class EveryOtherParams(ParamsModel):
+        model: str = Field("every_other_segment", description="The model.")
+        first: bool = Field(True, description="Follow the first segment (and every other one from there).")
+
+    class EveryOther:
+        """Follows every other advice segment, at once (no switches(): the general path)."""
+
+        def __init__(self, params, p=0.5):
+            self.params, self._p = params, p
+
+        def follow(self, situation, rng, drivers):
+            take = (situation.segment_of % 2 == (0 if self.params.first else 1)) & (situation.segment_of >= 0)
+            return np.repeat(take[None, :], drivers, axis=0) & (rng.random((drivers, 1)) < self._p * 2)
+
+        def at_compliance(self, compliance):
+            return EveryOther(self.params, compliance)
+
+        @property
+        def compliance(self):
+            return self._p
+
+        def describe(self):
+            return self.params.model_dump()
+
+    plugin = types.ModuleType("every_other_plugin")
+    plugin.gsi_assess_driver_models = hookimpl(lambda: [DriverModelSpec(
+        "every_other_segment", EveryOtherParams, lambda params, ctx: EveryOther(params), "every other segment")])
+    registry = build_registry([plugin])
+    d = yaml.safe_load(example_copy.read_text())
+    for section in ("search", "measurements"):
+        d.pop(section)
+    d["outputs"] = {"writers": ["json"]}
+    d["driver_response"] = {"model": "every_other_segment", "first": False, "drivers": 20, "curve_points": 3,
+                            "curve_drivers": 10}
+    example_copy.write_text(yaml.safe_dump(d, sort_keys=False))
+    r = run_assessment(example_copy, registry=registry, write=False).result
+    c = r.driver_response.cycles["nedc_automatic"]
+    assert r.driver_response.model == "every_other_segment" and r.driver_response.stated == ["first"]
+    assert 0.0 < c.saving_pct["total"].mean < c.deterministic_saving_pct
+    assert any(p.kind == "driver_model" and p.name == "every_other_segment" for p in r.plugins)

@@ -25,19 +25,11 @@ import numpy as np
 
 from ..errors import UserError
 from ..validation import validate
-from .models import AdviceFollowerParams, FollowerShareParams, build_advice_follower, build_follower_share
 from .outcome import CompliancePoint, Distribution, DriverCycleResult, DriverResponseResult
 from .situation import AdviceSituation, advice_situation
 
 CHUNK_DRIVERS = 256
 """Drivers simulated per block (bounds memory at this many × intervals booleans)."""
-
-BUILTIN_MODELS = {
-    "advice_follower": (AdviceFollowerParams, build_advice_follower,
-                        "each advice followed with a probability, after a reaction delay; else the fallback"),
-    "follower_share": (FollowerShareParams, build_follower_share,
-                       "a share of the drivers follows every advice after a reaction delay; the others never"),
-}
 
 BASIS = {
     "fallback": "what drivers do without the indicator: the dossier's baseline unless it names another behaviour",
@@ -113,11 +105,11 @@ def resolve_driver_model(plan):
     """The dossier's driver model, built and checked at resolve time (None when switched off)."""
     section = plan.loaded.dossier.driver_response
     ctx = plan.context
-    if section.model not in BUILTIN_MODELS:
-        raise ctx.error(f"unknown driver model {section.model!r}; installed: {', '.join(sorted(BUILTIN_MODELS))}",
-                        field="driver_response.model")
-    params_model, build, _ = BUILTIN_MODELS[section.model]
-    params = validate(params_model, {"model": section.model, **section.model_fields_given()},
+    entry = plan.registry.entry("driver_model", section.model, field="driver_response.model",
+                                file=str(plan.loaded.path))
+    plan.driver_entry = entry
+    params_model, build = entry.spec.params_model, entry.spec.build
+    params = validate(params_model, {"model": entry.name, **section.model_fields_given()},
                       doc=plan.loaded.document, prefix=("driver_response",))
     names = [s.name for s in plan.loaded.dossier.schedules]
     if section.fallback not in ("baseline", "typical_driver", *names):

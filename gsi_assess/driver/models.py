@@ -1,5 +1,8 @@
 """The built-in driver models: who follows the indicator's advice, and how fast.
 
+Each is a :class:`~gsi_assess.contract.DriverModel` (registered by
+:mod:`gsi_assess.builtins.driver_models` like any plugin's).
+
 Both are assumptions about people, not measurements; every parameter is stated in the dossier's
 ``driver_response`` section (or its documented default) and printed in the report with its basis.
 
@@ -22,7 +25,7 @@ Both are assumptions about people, not measurements; every parameter is stated i
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Annotated, Literal, Protocol, Union, runtime_checkable
+from typing import Annotated, Literal, Union
 
 import numpy as np
 from pydantic import Field, field_validator, model_validator
@@ -32,35 +35,6 @@ from .situation import AdviceSituation
 
 NEVER = np.iinfo(np.int64).max // 4
 """Switch interval meaning 'not followed' (past the end of any cycle)."""
-
-
-@runtime_checkable
-class DriverModel(Protocol):
-    """How simulated drivers respond to the indicator (see :mod:`gsi_assess.driver.situation`)."""
-
-    def follow(self, situation: AdviceSituation, rng: np.random.Generator, drivers: int) -> np.ndarray:
-        """For ``drivers`` simulated drivers, True where the driver is in the advised gear, False where they keep
-        the fallback: a bool array (drivers, intervals). Random draws come from ``rng`` only (determinism)."""
-        ...
-
-    # Optional, for speed: ``switches(situation, rng, drivers)`` -> int array (drivers, segments), the interval
-    # from which each driver follows the advice to the end of each segment (a value at or past the segment's
-    # end: not followed). A model whose drivers, once following, keep to the advice until the segment ends
-    # may offer it; the Monte Carlo then needs a few operations per driver and segment instead of per interval.
-
-    def at_compliance(self, compliance: float) -> "DriverModel":
-        """The same model with its compliance (the share of advice followed) set to ``compliance`` (0…1): the
-        points of the compliance curve."""
-        ...
-
-    def describe(self) -> dict:
-        """The model's parameters as stated assumptions (JSON-ready), for results and report."""
-        ...
-
-    @property
-    def compliance(self) -> float:
-        """The compliance the model assumes (0…1): where the assessed drivers sit on the compliance curve."""
-        ...
 
 
 # ---------------------------------------------------------------------- reaction delays
@@ -184,7 +158,7 @@ def _switches(situation: AdviceSituation, rng: np.random.Generator, complied: np
 class AdviceFollowerParams(ParamsModel):
     """Each advice followed with a probability, after a reaction delay; otherwise the fallback is kept."""
 
-    model: Literal["advice_follower"] = "advice_follower"
+    model: Literal["advice_follower"] = Field("advice_follower", description="The driver model (this one).")
     compliance: float = Field(0.5, description="Probability that an upshift advice is followed [-] (0…1). "
                                                "Default 0.5: " + COMPLIANCE_BASIS + ".")
     downshift_compliance: float | None = Field(None, description="Probability that advice to stay in or return to "
@@ -241,7 +215,7 @@ class AdviceFollower:
 class FollowerShareParams(ParamsModel):
     """A share of the drivers follows every advice after a reaction delay; the others never do."""
 
-    model: Literal["follower_share"] = "follower_share"
+    model: Literal["follower_share"] = Field("follower_share", description="The driver model (this one).")
     share: float = Field(0.5, description="Share of drivers who follow the indicator [-] (0…1). Default 0.5: "
                                           + COMPLIANCE_BASIS + ".")
     delay: Delay = Field(default_factory=LognormalDelay, description="Reaction delay from advice to gear change. "

@@ -1,0 +1,22 @@
+"""Built-in driver models ``advice_follower`` and ``follower_share`` (:mod:`gsi_assess.driver.models`)."""
+
+from __future__ import annotations
+
+from gsi_assess import hookimpl
+from gsi_assess.contract import DriverModelSpec
+from gsi_assess.driver.models import (
+    AdviceFollowerParams,
+    FollowerShareParams,
+    build_advice_follower,
+    build_follower_share,
+)
+
+
+@hookimpl
+def gsi_assess_driver_models():
+    return [
+        DriverModelSpec("advice_follower", AdviceFollowerParams, build_advice_follower,
+                        "each advice followed with a probability, after a reaction delay; else the fallback"),
+        DriverModelSpec("follower_share", FollowerShareParams, build_follower_share,
+                        "a share of the drivers follows every advice after a reaction delay; the others never"),
+    ]
