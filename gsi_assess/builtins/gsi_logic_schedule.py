@@ -5,18 +5,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from gsi_assess import hookimpl
 from gsi_assess.contract import ShiftStrategySpec
+from gsi_assess.params import Name, ParamsModel
 from gsi_assess.shifting import GearSequence, declutch_points
 
 
-class GsiLogicParams(BaseModel):
+class GsiLogicParams(ParamsModel):
     """A gear shift indicator's rule: lowest estimated fuel among the gears that keep the limits."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
-    name: str
+    name: Name
     strategy: Literal["gsi_logic"] = "gsi_logic"
     min_reserve_Nm: float = Field(20.0, ge=0, description="Torque reserve the recommended gear must leave [N·m].")
     min_upshift_rpm: float = Field(1100.0, gt=0, description="Lowest engine speed after a recommended upshift [rpm].")

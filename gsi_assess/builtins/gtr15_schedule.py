@@ -6,19 +6,18 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict
 
 from gsi_assess import hookimpl
 from gsi_assess.contract import ShiftStrategySpec
+from gsi_assess.params import Name, ParamsModel
 from gsi_assess.shifting import GearSequence
 from gsi_assess.units import KMH_PER_M_S, RPM_PER_RAD_S
 
 
-class Gtr15Params(BaseModel):
+class Gtr15Params(ParamsModel):
     """UN GTR 15 Annex 2 gear shifts, computed for the vehicle on the cycle (the WLTP baseline)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
-    name: str
+    name: Name
     strategy: Literal["gtr15"] = "gtr15"
 
 

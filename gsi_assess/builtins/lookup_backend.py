@@ -5,18 +5,18 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
 from gsi_assess import hookimpl
 from gsi_assess.cold_start import ColdStartSection
 from gsi_assess.contract import ModelBackendSpec
+from gsi_assess.params import ParamsModel
 from gsi_assess.units import G_PER_KG
 
 
-class LookupParams(BaseModel):
+class LookupParams(ParamsModel):
     """Fuel map on an engine-speed × net-engine-torque grid (CSV speed_rpm, torque_Nm, fuel_g_s), interpolated linearly."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
     backend: Literal["lookup"] = "lookup"
     file: str = Field(description="Fuel-map CSV, relative to the dossier: columns speed_rpm, torque_Nm, fuel_g_s; "
                                   "a complete grid; '#' lines for provenance.")

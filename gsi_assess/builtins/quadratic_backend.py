@@ -4,19 +4,19 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
 from gsi_assess import hookimpl
 from gsi_assess.contract import ModelBackendSpec
 from gsi_assess.models.quadratic import QuadraticModel, coefficients_to_si
 from gsi_assess.models.validity import ValiditySection, surface_domain
+from gsi_assess.params import ParamsModel
 from gsi_assess.units import G_PER_KG
 from gsi_assess.validation import validate
 from gsi_assess.yamlsource import read_yaml
 
 
-class Surface(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+class Surface(ParamsModel):
     gear: int = Field(ge=1, description="Gear the surface belongs to (1 = first).")
     c0: float = Field(description="Constant term [g/s].")
     c_v: float = Field(description="Road-speed term [g/s per km/h].")
@@ -26,8 +26,7 @@ class Surface(BaseModel):
     c_ff: float = Field(description="Tractive-force squared term [g/s per N²].")
 
 
-class QuadraticSurfaces(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+class QuadraticSurfaces(ParamsModel):
     idle_fuel_g_s: float = Field(gt=0, description="Fuel rate at idle [g/s].")
     surfaces: list[Surface] = Field(min_length=1, description="One surface per gear.")
     source: str = Field("", description="Where the coefficients come from.")
@@ -44,14 +43,13 @@ class QuadraticSurfaces(BaseModel):
         return self
 
 
-class QuadraticParams(BaseModel):
+class QuadraticParams(ParamsModel):
     """Fuel rate [g/s] = c0 + c_v·v + c_f·F + c_vv·v² + c_vf·v·F + c_ff·F², v [km/h], F [N], per gear.
 
     Give the coefficients inline (``idle_fuel_g_s`` and ``surfaces``) or in a YAML
     file with the same fields (``file``, relative to the dossier).
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
     backend: Literal["quadratic"] = "quadratic"
     file: str | None = Field(None, description="YAML file with idle_fuel_g_s, surfaces and source.")
     idle_fuel_g_s: float | None = Field(None, gt=0, description="Fuel rate at idle [g/s].")

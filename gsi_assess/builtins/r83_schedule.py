@@ -5,10 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from gsi_assess import hookimpl
 from gsi_assess.contract import ShiftStrategySpec
+from gsi_assess.params import Name, ParamsModel
 from gsi_assess.shifting import (
     R83_SPEEDS_HYSTERESIS_KMH,
     GearSequence,
@@ -18,11 +19,10 @@ from gsi_assess.shifting import (
 )
 
 
-class R83Params(BaseModel):
+class R83Params(ParamsModel):
     """The gear changes UN/ECE R83 prescribes for the manual NEDC, applied to the cycle driven."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
-    name: str
+    name: Name
     strategy: Literal["r83"] = "r83"
     reading: Literal["times", "speeds"] = Field(
         "times", description="How R83's manual prescription is carried onto the trace driven: 'times' shifts "

@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from gsi_assess import hookimpl
 from gsi_assess.calibration.fit import CalibrationRefused, FitSettings, calibrate
@@ -18,13 +18,13 @@ from gsi_assess.calibration.recording import all_tests, read_recording
 from gsi_assess.calibration.selection import SelectionSettings
 from gsi_assess.contract import ModelBackendSpec
 from gsi_assess.errors import UserError
+from gsi_assess.params import ParamsModel
 from gsi_assess.units import G_PER_KG
 
 
-class RampCalibrationParams(BaseModel):
+class RampCalibrationParams(ParamsModel):
     """Quadratic surfaces per gear calibrated from pedal-ramp dynamometer recordings (study section 2.1)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
     backend: Literal["ramp_calibration"] = "ramp_calibration"
     recordings: list[str] = Field(min_length=1, description="Recording CSV files (format: "
                                   "gsi_assess/calibration/FORMAT.md), relative to the dossier; glob patterns such "

@@ -7,10 +7,11 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from gsi_assess import hookimpl
 from gsi_assess.contract import ShiftStrategySpec
+from gsi_assess.params import Name, ParamsModel
 from gsi_assess.shifting import (
     GearSequence,
     check_thresholds,
@@ -23,11 +24,10 @@ from gsi_assess.units import KMH_PER_M_S, kmh_to_m_s
 
 
 # --------------------------------------------------------- speed thresholds
-class ThresholdParams(BaseModel):
+class ThresholdParams(ParamsModel):
     """Upshift at a road speed per gear; downshift below it minus the hysteresis."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
-    name: str
+    name: Name
     strategy: Literal["speed_thresholds"] = "speed_thresholds"
     upshift_kmh: list[float] = Field(min_length=1, description="Road speed at which each of gears 2…G is "
                                                                "engaged [km/h], in gear order.")
@@ -80,11 +80,10 @@ TYPICAL_DRIVER_KMH = (15.0, 35.0, 50.0, 70.0, 90.0, 110.0, 130.0)
 speed at which the gear shifted into can be driven."""
 
 
-class TypicalParams(BaseModel):
+class TypicalParams(ParamsModel):
     """The typical driver's upshift speeds, limited by the lowest speed each gear can be driven at."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
-    name: str
+    name: Name
     strategy: Literal["typical_driver"] = "typical_driver"
     hysteresis_kmh: float = Field(0.5, ge=0, description="Downshift below upshift speed minus this [km/h].")
 
