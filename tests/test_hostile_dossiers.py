@@ -420,3 +420,40 @@ def test_allowed_folders_from_the_settings_file_resolve_against_it(nested_exampl
     settings.write_text("format: gsi-assess-authority-settings\nformat_version: 1\nallowed_dirs: [shared-trips]\n")
     path = _with_trip(nested_example, str(shared / "trip.csv"))
     assert main(["validate", str(path), "--settings", str(settings)]) == 0
+
+
+# ------------------------------------------------------------------ fleet files
+def _fleet(folder: Path, dossier: str, extra: str = "") -> Path:
+    path = folder / "fleet.yaml"
+    path.write_text(f"format: gsi-assess-fleet\nformat_version: 1\n{extra}dossiers:\n"
+                    f"  - {{dossier: '{dossier}', registrations: 10}}\n", encoding="utf-8")
+    return path
+
+
+def test_a_fleet_file_names_dossiers_only_inside_its_folder(nested_example):
+    from gsi_assess.errors import UserError
+    from gsi_assess.fleet.fleetfile import load_fleet_file
+
+    outside = nested_example.parent.parent / "elsewhere.yaml"
+    shutil.copy(nested_example, outside)
+    with pytest.raises(UserError) as caught:
+        load_fleet_file(_fleet(nested_example.parent, "../elsewhere.yaml"))
+    assert caught.value.field == "dossiers[0].dossier" and "outside" in caught.value.message
+    assert str(outside) in caught.value.message
+    fleet, _ = load_fleet_file(_fleet(nested_example.parent, "dossier.yaml"))
+    assert fleet.dossiers[0].dossier == "dossier.yaml"
+
+
+def test_a_fleet_file_is_as_strict_as_a_dossier(nested_example):
+    from gsi_assess.errors import UserError
+    from gsi_assess.fleet.fleetfile import load_fleet_file
+
+    path = _fleet(nested_example.parent, "dossier.yaml")
+    path.write_text(path.read_text().replace("format_version: 1", "format_version: true"))
+    with pytest.raises(UserError) as caught:
+        load_fleet_file(path)
+    assert caught.value.field == "format_version"
+    path = _fleet(nested_example.parent, "dossier.yaml", "target_g_co2_km: .nan\n")
+    with pytest.raises(UserError) as caught:
+        load_fleet_file(path)
+    assert caught.value.field == "target_g_co2_km"

@@ -25,15 +25,16 @@ Every error is a :class:`~gsi_assess.errors.UserError` naming the file, the fiel
 
 from __future__ import annotations
 
-import datetime as dt
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import Field, field_validator
 
 from ..errors import UserError
+from ..inputfiles import confine
+from ..params import Date, Name, NotBool, ParamsModel
 from ..validation import validate
 from ..yamlsource import YamlDocument, read_yaml, yaml_format
 
@@ -47,18 +48,18 @@ YAML_SUFFIXES = (".yaml", ".yml")
 _ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,127}$")
 
 
-class FleetEntry(BaseModel):
+class FleetEntry(ParamsModel):
     """One dossier of the fleet."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
-    dossier: str = Field(min_length=1, description="Dossier file, relative to the fleet file.")
+    dossier: str = Field(min_length=1, description="Dossier file, relative to the fleet file and inside its folder "
+                                                   "tree (or a folder the authority allows).")
     registrations: int = Field(ge=0, description="New registrations of this variant: its weight in the fleet "
                                                  "mean [vehicles].")
     id: str | None = Field(None, description="Name of the variant's output folder; default: the dossier file's "
                                              "stem (made unique).")
-    vehicle: str | None = Field(None, description="Vehicle label in the fleet tables; default: make and type "
-                                                  "from the dossier.")
-    variant: str | None = Field(None, description="Variant label in the fleet tables; default: variant and "
+    vehicle: Name | None = Field(None, description="Vehicle label in the fleet tables; default: make and type "
+                                                   "from the dossier.")
+    variant: Name | None = Field(None, description="Variant label in the fleet tables; default: variant and "
                                                   "version from the dossier.")
 
     @field_validator("id")
@@ -70,15 +71,15 @@ class FleetEntry(BaseModel):
         return value
 
 
-class FleetFile(BaseModel):
+class FleetFile(ParamsModel):
     """A fleet: its dossiers with registrations, and the cover data of the fleet report."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
     format: Literal["gsi-assess-fleet"] = Field(description="Always 'gsi-assess-fleet'.")
-    format_version: Literal[1] = Field(description="Fleet file format version; this is version 1.")
+    format_version: Annotated[Literal[1], NotBool] = Field(description="Fleet file format version; this is "
+                                                                       "version 1.")
     title: str = Field("GSI fleet assessment", description="Title of the fleet report.")
     report_number: str = Field("", description="Number of the fleet report.")
-    report_date: dt.date | None = Field(None, description="Date of the fleet report (ISO 8601).")
+    report_date: Date | None = Field(None, description="Date of the fleet report (ISO 8601).")
     prepared_by: str = Field("", description="Who prepared the fleet assessment.")
     target_g_co2_km: float = Field(DEFAULT_TARGET_G_CO2_KM, gt=0,
                                    description="CO2 reduction the fleet's complementary measures must find "
@@ -146,10 +147,9 @@ def load_fleet_file(path: str | Path) -> tuple[FleetFile, YamlDocument]:
     ids: dict[str, int] = {}
     dossiers: dict[Path, int] = {}
     for i, entry in enumerate(fleet.dossiers):
-        target = path.parent / entry.dossier
-        if not target.is_file():
-            raise _entry_error(doc, i, "dossier", f"dossier file {entry.dossier!r} not found (looked for "
-                               f"{target.resolve()})", hint="paths are relative to the fleet file")
+        # Confined like every file a dossier names: inside the fleet file's folder tree, a regular file.
+        target = confine(entry.dossier, base=path.parent, field=f"dossiers[{i}].dossier", document=path,
+                         what="dossier file", kind="yaml", line=doc.line_of(("dossiers", i, "dossier")))
         if entry.id is not None:
             if entry.id in ids:
                 raise _entry_error(doc, i, "id", f"id {entry.id!r} is already used by dossiers[{ids[entry.id]}]",
