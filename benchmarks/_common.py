@@ -44,19 +44,25 @@ def code_version() -> str:
 def run_child(argv: list[str], *, env: dict | None = None, cwd: Path | None = None) -> dict:
     """Run ``argv`` to completion; wall time [s], CPU time [s] and peak RSS [MiB] of that process alone.
 
+    Its output goes to temporary files, not pipes: a child that prints more than a pipe holds (64 KiB)
+    would otherwise block on its write while this process waits for it to end. ``os.wait4`` gives
+    the resources of that one process (``subprocess`` would reap it without them).
+
     It runs in the temporary folder unless told: ``python -m`` puts the working directory first on
     the path, which would shadow the code ``PYTHONPATH`` chose with a checkout's own.
     """
-    start = time.perf_counter()
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
-                            cwd=cwd or tempfile.gettempdir())
-    _, status, usage = os.wait4(proc.pid, 0)
-    wall = time.perf_counter() - start
-    stdout = proc.stdout.read().decode("utf-8", "replace")
-    stderr = proc.stderr.read().decode("utf-8", "replace")
-    proc.stdout.close()
-    proc.stderr.close()
-    code = os.waitstatus_to_exitcode(status)
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+        start = time.perf_counter()
+        proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=out, stderr=err, env=env,
+                                cwd=cwd or tempfile.gettempdir())
+        _, status, usage = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - start
+        proc.returncode = os.waitstatus_to_exitcode(status)  # reaped here: Popen must not wait for it again
+        out.seek(0)
+        err.seek(0)
+        stdout = out.read().decode("utf-8", "replace")
+        stderr = err.read().decode("utf-8", "replace")
+    code = proc.returncode
     if code != 0:
         raise SystemExit(f"benchmark child failed (exit {code}): {' '.join(map(str, argv))}\n{stderr[-3000:]}")
     return {"wall_s": wall, "cpu_s": usage.ru_utime + usage.ru_stime,
