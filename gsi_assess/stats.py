@@ -23,12 +23,54 @@ from dataclasses import dataclass, field
 from typing import Literal, Protocol
 
 
-def _t_and_nct():
-    """scipy's Student and non-central t distributions, imported on first use (scipy.stats costs
-    half a second to import; ``validate`` and ``schema`` need none of it)."""
-    from scipy import stats
+class _TDistributions:
+    """Student's and the non-central t distribution's tails from ``scipy.special``, imported on first use.
 
-    return stats.t, stats.nct
+    These are the functions ``scipy.stats.t`` and ``scipy.stats.nct`` evaluate for arguments inside
+    their domains (every call here is), so the values are the same to the bit (tests/test_stats.py
+    holds them to scipy.stats), at a fraction of the import: ``scipy.special`` takes about 0.2 s,
+    ``scipy.stats`` about 0.6 s more, and neither ``validate`` nor ``schema`` needs any of it.
+    """
+
+    def __init__(self) -> None:
+        import numpy as np
+        from scipy import special
+
+        self._np, self._special = np, special
+        # Boost's upper tail of the non-central t, which scipy.stats.nct.sf clips to [0, 1]; scipy.special
+        # names it only privately, so without it the distribution object computes it.
+        self._nct_sf = getattr(getattr(special, "_ufuncs", None), "_nct_sf", None)
+
+    def student_sf(self, x: float, df: float) -> float:
+        """P(T > x) for Student's t with ``df`` degrees of freedom (``scipy.stats.t.sf``)."""
+        return float(self._special.stdtr(df, -x))
+
+    def student_ppf(self, q: float, df: float) -> float:
+        """The ``q`` quantile of Student's t, 0 < q < 1 (``scipy.stats.t.ppf``)."""
+        return float(self._special.stdtrit(df, q))
+
+    def noncentral_sf(self, x: float, df: float, nc: float) -> float:
+        """P(T > x) for the non-central t with noncentrality ``nc`` (``scipy.stats.nct.sf``)."""
+        if self._nct_sf is None:  # pragma: no cover - a scipy without Boost's non-central t
+            from scipy import stats
+
+            return float(stats.nct.sf(x, df, nc))
+        with self._np.errstate(over="ignore"):
+            return float(self._np.clip(self._nct_sf(x, df, nc), 0.0, 1.0))
+
+    def noncentral_cdf(self, x: float, df: float, nc: float) -> float:
+        """P(T <= x) for the non-central t (``scipy.stats.nct.cdf``)."""
+        return float(self._special.nctdtr(df, nc, x))
+
+
+_T: _TDistributions | None = None
+
+
+def _t() -> _TDistributions:
+    global _T
+    if _T is None:
+        _T = _TDistributions()
+    return _T
 
 # --------------------------------------------------------------------------------------
 # Summary statistics
@@ -151,8 +193,7 @@ def t_test(baseline: SampleSummary, candidate: SampleSummary, *, welch: bool = F
         p_value = 1.0 if difference == 0 else 0.0
     else:
         t_value = difference / se
-        student_t, _ = _t_and_nct()
-        p_value = float(2 * student_t.sf(abs(t_value), df))
+        p_value = 2 * _t().student_sf(abs(t_value), df)
     return TTestResult(
         test=WELCH_TEST_NAME if welch else STUDENT_TEST_NAME,
         difference_g=difference, standard_error_g=se, df=df,
@@ -194,8 +235,7 @@ def saving_vs_baseline(baseline: SampleSummary, candidate: SampleSummary, *,
     """
     _check_confidence(confidence)
     result = t_test(baseline, candidate, welch=welch)
-    student_t, _ = _t_and_nct()
-    half_width = float(student_t.ppf((1 + confidence) / 2, result.df)) * result.standard_error_g
+    half_width = _t().student_ppf((1 + confidence) / 2, result.df) * result.standard_error_g
     scale = 100.0 / baseline.mean_g
     return Saving(
         saving_pct=result.difference_g * scale,
@@ -266,10 +306,10 @@ def power_two_sample(n_per_group: int, difference_g: float, sd_g: float, *,
         return 1.0 if difference_g != 0 else alpha
     df = 2 * n_per_group - 2
     noncentrality = abs(difference_g) / (sd_g * math.sqrt(2 / n_per_group))
-    student_t, noncentral_t = _t_and_nct()
-    t_critical = float(student_t.ppf(1 - alpha / 2, df))
-    upper = float(noncentral_t.sf(t_critical, df, noncentrality))
-    lower = float(noncentral_t.cdf(-t_critical, df, noncentrality))
+    t = _t()
+    t_critical = t.student_ppf(1 - alpha / 2, df)
+    upper = t.noncentral_sf(t_critical, df, noncentrality)
+    lower = t.noncentral_cdf(-t_critical, df, noncentrality)
     return upper + lower
 
 

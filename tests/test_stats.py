@@ -394,3 +394,30 @@ def test_trendline_needs_two_distinct_simulated_values():
         stats.fit_trendline([441.0], [445.5])
     with pytest.raises(ValueError, match="different simulated"):
         stats.fit_trendline([441.0, 441.0], [445.5, 439.4])
+
+
+# The tails are computed with scipy.special (scipy.stats is slow to import); they must be the very values
+# scipy.stats.t and scipy.stats.nct give, bit for bit, over the arguments the statistics here use:
+# degrees of freedom from 2 to ~60 (integer for Student's test, real for Welch's), |t| up to ~40,
+# noncentralities up to ~30 and the two-sided quantiles of confidence levels.
+T_ARGUMENTS = [(x, df, nc) for x in (0.0, 0.37, 1.96, 2.7764, 5.0, 12.5, 40.0)
+               for df in (2.0, 3.0, 7.0, 9.42, 18.0, 61.3) for nc in (0.0, 0.8, 2.9, 7.5, 30.0)]
+
+
+def _same(a: float, b: float) -> bool:
+    """Equal to the bit, or both not a number (Boost gives NaN for some far lower tails)."""
+    return a == b or (math.isnan(a) and math.isnan(b))
+
+
+@pytest.mark.parametrize("x, df, nc", T_ARGUMENTS)
+def test_t_tails_equal_scipy_stats_to_the_bit(x, df, nc):
+    t = stats._t()
+    assert _same(t.student_sf(x, df), float(sps.t.sf(x, df)))
+    assert _same(t.noncentral_sf(x, df, nc), float(sps.nct.sf(x, df, nc)))
+    assert _same(t.noncentral_cdf(-x, df, nc), float(sps.nct.cdf(-x, df, nc)))
+
+
+@pytest.mark.parametrize("q", [0.5, 0.8, 0.9, 0.95, 0.975, 0.995, 0.9995])
+@pytest.mark.parametrize("df", [2.0, 5.0, 9.42, 30.0])
+def test_t_quantiles_equal_scipy_stats_to_the_bit(q, df):
+    assert stats._t().student_ppf(q, df) == float(sps.t.ppf(q, df))
