@@ -54,8 +54,7 @@ def test_html_rendering_strips_control_and_bidi_characters():
 def test_a_dollar_in_a_figure_label_is_text_not_mathtext():
     from gsi_assess.report import figures
 
-    plt = figures._pyplot()
-    fig, ax = plt.subplots()
+    fig, ax = figures.subplots(figsize=(4.0, 3.0))
     ax.plot([0, 1], [0, 1], label="T$\\frac{1}{$x^{")  # unbalanced mathtext: a parse error if parsed
     ax.legend()
     svg = figures.to_svg(fig)

@@ -32,14 +32,13 @@ def _bins(values: np.ndarray) -> np.ndarray:
 
 def savings_figure(summary: FleetSummary, cycle: str) -> str:
     """Histogram of the GSI CO2 saving per variant on ``cycle``: variants (left) and registrations (right)."""
-    plt = figures._pyplot()
     rows = [r for r in summary.rows if r["status"] == "ok" and r["cycle"] == cycle]
     saving = np.array([r["co2_saving_g_km"] if r["gsi_schedule"] is not None else 0.0 for r in rows])
     weights = np.array([float(r["registrations"]) if summary.weighted else 1.0 for r in rows])
     stats = next(s for s in summary.stats if s.cycle == cycle)
     bins = _bins(saving)
     panels = 2 if summary.weighted else 1
-    fig, axes = plt.subplots(1, panels, figsize=(7.2, 2.7), squeeze=False)
+    fig, axes = figures.subplots(1, panels, figsize=(7.2, 2.7), squeeze=False)
     specs = [("variants", None, "0.55")]
     if summary.weighted:
         specs.append(("registrations", weights, "#1f5fa8"))
@@ -59,10 +58,9 @@ def savings_figure(summary: FleetSummary, cycle: str) -> str:
 
 def target_figure(summary: FleetSummary) -> str:
     """The weighted mean saving of each cycle against the complementary-measures target."""
-    plt = figures._pyplot()
     target = summary.target_g_co2_km
     cycles = [s for s in summary.stats if s.weighted_co2_saving_g_km is not None]
-    fig, ax = plt.subplots(figsize=(7.2, 0.9 + 0.45 * len(cycles)))
+    fig, ax = figures.subplots(figsize=(7.2, 0.9 + 0.45 * len(cycles)))
     y = np.arange(len(cycles))
     covered = np.array([max(0.0, min(target, s.weighted_co2_saving_g_km)) for s in cycles])
     ax.barh(y, covered, color="#1f5fa8", edgecolor="black", linewidth=0.5, label="GSI (weighted mean)")

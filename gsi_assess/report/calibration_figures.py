@@ -19,7 +19,7 @@ import numpy as np
 from markupsafe import Markup
 
 from ..units import G_PER_KG, KMH_PER_M_S, RPM_PER_RAD_S
-from .figures import STYLES, _pyplot, margins, svg_img, to_svg
+from .figures import STYLES, margins, subplots, svg_img, to_svg
 
 MAX_POINTS_PER_SETPOINT = 400
 """Samples drawn per speed set-point in Figure 2 (evenly thinned)."""
@@ -32,9 +32,8 @@ def _thin(n: int, limit: int) -> np.ndarray:
 
 def fuel_vs_force_figure(calibration, gear: int) -> str:
     """Study Figure 2 for ``gear`` (a mapped gear)."""
-    plt = _pyplot()
     fit = calibration.gears[gear]
-    fig, ax = plt.subplots(figsize=(7.2, 3.8))
+    fig, ax = subplots(figsize=(7.2, 3.8))
     margins(fig, top=0.3)
     for k, sp in enumerate(fit.setpoints_m_s):
         style = STYLES[k % len(STYLES)]
@@ -65,7 +64,6 @@ def fuel_vs_force_figure(calibration, gear: int) -> str:
 
 def bsfc_figure(calibration, gear: int) -> str:
     """Study Figure 3 from ``gear``'s surface, over the engine speeds its data cover."""
-    plt = _pyplot()
     vehicle = calibration.vehicle
     fit = calibration.gears[gear]
     k = vehicle.engine_speed_per_road_speed(gear)
@@ -79,7 +77,7 @@ def bsfc_figure(calibration, gear: int) -> str:
     with np.errstate(divide="ignore", invalid="ignore"):
         bsfc = fuel * G_PER_KG * 3600.0 / (om * tq / 1000.0)
     bsfc = np.where((tq <= vehicle.full_load(om)) & (bsfc > 0), bsfc, np.nan)
-    fig, ax = plt.subplots(figsize=(7.2, 3.8))
+    fig, ax = subplots(figsize=(7.2, 3.8))
     margins(fig, top=0.3, bottom=0.75)
     rpm = om * RPM_PER_RAD_S
     if np.isfinite(bsfc).any():
@@ -113,11 +111,10 @@ def constant_speed_figure(model, vehicle) -> str:
     """Study Figure 4: fuel consumption [kg/h] at constant speed in every gear (where the gear can drive)."""
     from ..calibration.export import constant_speed_table
 
-    plt = _pyplot()
     speeds = np.arange(1.0, 200.0, 1.0)
     table = constant_speed_table(model, vehicle, speeds)
     last = np.flatnonzero(np.isfinite(table.fuel_kg_h).any(axis=1))
-    fig, ax = plt.subplots(figsize=(7.2, 3.4))
+    fig, ax = subplots(figsize=(7.2, 3.4))
     margins(fig)
     for g in range(1, table.gear_count + 1):
         ax.plot(table.speed_kmh, table.fuel_kg_h[:, g - 1], linewidth=1.1, label=f"gear {g}",

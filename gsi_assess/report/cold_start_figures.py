@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-from .figures import STYLES, _pyplot, margins, to_svg
+from .figures import STYLES, margins, subplots, to_svg
 
 
 def temperature_figure(cold_start, phases, names: list[str]) -> str:
     """Engine temperature [°C] against time [s] for ``names`` (schedules), from ``cold_start.temperature_trace``."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7.2, 2.8))
+    fig, ax = subplots(figsize=(7.2, 2.8))
     margins(fig, left=0.6, top=0.3, right=1.3)
     trace = cold_start.temperature_trace
     model = cold_start.model

@@ -5,8 +5,11 @@ Colours and line styles are chosen to survive black-and-white printing.
 What a figure costs is mostly matplotlib's work per artist and the PDF renderer's work per SVG
 element, so the figures are kept lean: each is drawn once per run (the writers share them), in
 one pass (margins are set per figure instead of a second, measuring ``bbox_inches="tight"``
-pass), traces longer than the figure can show are thinned to the extremes of each display
-column (:func:`display_trace`), dense point clouds are rasterised, lines and text stay vector.
+pass), on a figure pyplot does not manage (nothing to clear or close afterwards: clearing a figure
+re-creates every axis it had), traces longer than the figure can show are thinned to the extremes
+of each display column (:func:`display_trace`), dense point clouds are rasterised, lines and text
+stay vector, and the SVG is written with the same drawing in fewer, simpler elements
+(:func:`lean_svg`).
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from __future__ import annotations
 import base64
 import hashlib
 import io
+import re
 
 import numpy as np
 from markupsafe import Markup, escape
@@ -38,22 +42,30 @@ STYLES = [
 ]
 
 
-def _pyplot():
+STYLE = {
+    "svg.hashsalt": "gsi-assess",  # stable element ids → byte-identical SVG
+    "svg.fonttype": "none",  # text as <text>: far fewer nodes for renderers than glyph paths
+    "font.size": 9,
+    "font.family": "DejaVu Sans",
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "text.parse_math": False,  # labels carry user names: a '$' must never start mathtext
+}
+"""matplotlib settings of every report figure."""
+
+
+def subplots(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float], **kwargs):
+    """A new figure [in] and its axes (as ``Figure.subplots`` returns them), in the report's :data:`STYLE`.
+
+    The figure is not registered with pyplot: nothing keeps it alive once its SVG is written, and
+    it shares no state with a user's own pyplot figures.
+    """
     import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
-
-    plt.rcParams.update({
-        "svg.hashsalt": "gsi-assess",  # stable element ids → byte-identical SVG
-        "svg.fonttype": "none",  # text as <text>: far fewer nodes for renderers than glyph paths
-        "font.size": 9,
-        "font.family": "DejaVu Sans",
-        "axes.grid": True,
-        "grid.alpha": 0.3,
-        "text.parse_math": False,  # labels carry user names: a '$' must never start mathtext
-    })
-    return plt
+    matplotlib.rcParams.update(STYLE)
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(nrows, ncols, **kwargs)
 
 
 def margins(fig, **inches: float) -> None:
@@ -65,15 +77,94 @@ def margins(fig, **inches: float) -> None:
 
 
 def to_svg(fig) -> str:
-    """The figure as SVG text without the XML prolog (drawn in one pass: see :func:`margins`)."""
+    """The figure as lean SVG text (:func:`lean_svg`), without the XML prolog (drawn in one pass: see
+    :func:`margins`)."""
     buffer = io.StringIO()
     # Dense scatter layers are rasterised (rasterized=True on the artist) at this resolution;
     # lines, axes and text stay vector.
     fig.savefig(buffer, format="svg", metadata={"Date": None, "Creator": None}, dpi=200)
-    fig.clear()
-    _pyplot().close(fig)
-    text = buffer.getvalue()
-    return text[text.index("<svg"):]
+    return lean_svg(buffer.getvalue())
+
+
+_SVG = "{http://www.w3.org/2000/svg}"
+_MATPLOTLIB_RULE = "*{stroke-linejoin: round; stroke-linecap: butt}"
+"""The one style sheet matplotlib's SVG carries: a rule for every element."""
+_RULE_PROPERTIES = {"stroke-linejoin": "round", "stroke-linecap": "butt"}
+_PRESENTATION = frozenset((
+    "fill", "fill-opacity", "fill-rule", "clip-rule", "stroke", "stroke-width", "stroke-opacity", "stroke-linecap",
+    "stroke-linejoin", "stroke-miterlimit", "stroke-dasharray", "stroke-dashoffset", "opacity", "font-size",
+    "font-family", "font-style", "font-weight", "text-anchor"))
+"""Style properties that SVG also takes as presentation attributes (the ones matplotlib writes)."""
+_CONTAINERS = frozenset(_SVG + tag for tag in ("svg", "g", "defs", "clipPath", "style"))
+
+
+def lean_svg(text: str) -> str:
+    """matplotlib's SVG ``text`` with the same drawing in fewer, simpler elements (no XML prolog).
+
+    A renderer that walks the element tree itself (WeasyPrint draws every element of an SVG image
+    in Python) pays per element and per parsed style declaration, and matplotlib writes a ``<g>``
+    around every artist and a ``style`` attribute on every shape. Here
+
+    * a ``<g>`` with no attribute but an ``id`` nothing refers to is replaced by its children
+      (a group without attributes draws exactly as its children do), and ``<metadata>`` is dropped;
+    * every ``style`` attribute becomes presentation attributes (``style="fill: none"`` →
+      ``fill="none"``), and matplotlib's one style rule, ``*{stroke-linejoin: round; stroke-linecap:
+      butt}``, becomes those two attributes on every element that does not set them itself: the
+      same values on the same elements (a rule for ``*`` applies to each element, like an attribute
+      of its own; CSS would let the rule win over presentation attributes, so it cannot stay).
+
+    If the SVG carries any other style sheet, or a style declaration that has no presentation
+    attribute, the styles are left as they are (groups are still flattened).
+    """
+    import xml.etree.ElementTree as ET
+
+    # The conventional prefixes (ElementTree would write ns0:, ns1:); attributes without a namespace rule out
+    # tostring's default_namespace.
+    ET.register_namespace("", _SVG[1:-1])
+    ET.register_namespace("xlink", "http://www.w3.org/1999/xlink")
+    root = ET.fromstring(text)
+    referenced = set(re.findall(r'url\(#([^)]+)\)|href="#([^"]+)"', text))
+    referenced = {a or b for a, b in referenced}
+    _flatten(root, referenced)
+    styles = [el for el in root.iter(_SVG + "style")]
+    if all((el.text or "").strip() == _MATPLOTLIB_RULE for el in styles) and _styles_convertible(root):
+        for el in root.iter():
+            declarations = _declarations(el.attrib.pop("style", ""))
+            el.attrib.update(declarations)
+            if styles and el.tag not in _CONTAINERS:
+                for name, value in _RULE_PROPERTIES.items():
+                    el.attrib.setdefault(name, value)
+        for parent in root.iter():
+            parent[:] = [el for el in parent if el.tag != _SVG + "style"]
+        for parent in root.iter():  # a <defs> left empty by the removed rule
+            parent[:] = [el for el in parent if not (el.tag == _SVG + "defs" and len(el) == 0)]
+    return ET.tostring(root, encoding="unicode")
+
+
+def _flatten(element, referenced: set[str]) -> None:
+    children = []
+    for child in element:
+        _flatten(child, referenced)
+        if child.tag == _SVG + "metadata":
+            continue
+        if child.tag == _SVG + "g" and set(child.attrib) <= {"id"} and child.get("id") not in referenced:
+            children.extend(child)
+        else:
+            children.append(child)
+    element[:] = children
+
+
+def _declarations(style: str) -> dict[str, str]:
+    out = {}
+    for declaration in style.split(";"):
+        if declaration.strip():
+            name, _, value = declaration.partition(":")
+            out[name.strip()] = value.strip()
+    return out
+
+
+def _styles_convertible(root) -> bool:
+    return all(name in _PRESENTATION for el in root.iter() for name in _declarations(el.get("style", "")))
 
 
 def svg_img(svg: str, alt: str) -> Markup:
@@ -138,8 +229,7 @@ def cycle_figure(cycle) -> str:
 
 
 def _draw_cycle(cycle) -> str:
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7.2, 2.6))
+    fig, ax = subplots(figsize=(7.2, 2.6))
     margins(fig, left=0.6, top=0.3)
     ax.plot(*display_trace(cycle.time_s, m_s_to_kmh(cycle.speed_m_s)), color="black", linewidth=0.8)
     for k, phase in enumerate(cycle.phases):
@@ -156,9 +246,8 @@ def _draw_cycle(cycle) -> str:
 
 def gear_figure(traces: dict, window_s: tuple[float, float]) -> str:
     """Gear engaged per schedule over a time window (the study's Figure 5)."""
-    plt = _pyplot()
     names = list(traces)
-    fig, axes = plt.subplots(len(names), 1, figsize=(7.2, 1.0 + 0.9 * len(names)), sharex=True, squeeze=False)
+    fig, axes = subplots(len(names), 1, figsize=(7.2, 1.0 + 0.9 * len(names)), sharex=True, squeeze=False)
     margins(fig, left=0.35 + 0.075 * max(map(len, names)), right=0.4, top=0.1)
     for k, (ax, name) in enumerate(zip(axes[:, 0], names)):
         tr = traces[name]
@@ -186,8 +275,7 @@ def engine_speed_figure(traces: dict, window_s: tuple[float, float], idle_rpm: f
     open and the engine idles (the simulation counts idle fuel there): it is drawn at idle, so
     that no line shows an engine turning below its idle speed.
     """
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7.2, 2.8))
+    fig, ax = subplots(figsize=(7.2, 2.8))
     margins(fig)
     for k, (name, tr) in enumerate(traces.items()):
         t = tr["time_s"]
@@ -204,9 +292,8 @@ def engine_speed_figure(traces: dict, window_s: tuple[float, float], idle_rpm: f
 
 def fuel_bar_figure(schedules: dict, phases: list) -> str:
     """Fuel per phase for every schedule."""
-    plt = _pyplot()
     names = list(schedules)
-    fig, ax = plt.subplots(figsize=(7.2, 2.6))
+    fig, ax = subplots(figsize=(7.2, 2.6))
     margins(fig, left=0.6, bottom=0.35)
     width = 0.8 / max(len(phases), 1)
     hatches = ["", "//", "..", "xx"]
@@ -229,8 +316,7 @@ def pareto_figure(fronts: list[tuple[str, list]], schedules: dict) -> str:
 
     :param fronts: (strategy name, its Pareto points: objects with ``fuel_g`` [g] and ``mean_reserve_Nm`` [N·m]).
     """
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7.2, 3.4))
+    fig, ax = subplots(figsize=(7.2, 3.4))
     margins(fig, left=0.7)
     markers = {"grid": ("-", "o", "0.2"), "genetic": ("--", "^", "#1f5fa8")}
     for strategy, pareto in fronts:
@@ -266,7 +352,6 @@ def pareto_figure(fronts: list[tuple[str, list]], schedules: dict) -> str:
 def bsfc_figure(model, vehicle, traces: dict, gear: int = 3, every: int = 5) -> str:
     """BSFC map in engine speed × net torque from one gear's surface, full-load curve, and the
     operating points of some schedules (the study's Figures 3 and 10)."""
-    plt = _pyplot()
     omega = np.linspace(vehicle.min_drive_speed_rad_s, vehicle.max_speed_rad_s, 120)
     top = float(np.max(vehicle.full_load.torque_nm))
     torque = np.linspace(top * 0.03, top, 100)
@@ -276,7 +361,7 @@ def bsfc_figure(model, vehicle, traces: dict, gear: int = 3, every: int = 5) -> 
     fuel = model.fuel_rate_kg_s(gear, om / k, force)
     bsfc = fuel * 3.6e9 / (om * tq)
     bsfc = np.where(tq <= vehicle.full_load(om), bsfc, np.nan)
-    fig, ax = plt.subplots(figsize=(7.2, 3.8))
+    fig, ax = subplots(figsize=(7.2, 3.8))
     margins(fig)
     levels = np.unique(np.round(np.nanpercentile(bsfc, [2, 10, 25, 40, 55, 70, 85, 95]), -1))
     cs = ax.contour(rad_s_to_rpm(om), tq, bsfc, levels=levels, colors="0.45", linewidths=0.7)
@@ -299,8 +384,7 @@ def bsfc_figure(model, vehicle, traces: dict, gear: int = 3, every: int = 5) -> 
 
 def validation_figure(validation: dict) -> str:
     """Measured against simulated total fuel with ±SEM bars and the trendline (study Figure 6)."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(5.6, 3.6))
+    fig, ax = subplots(figsize=(5.6, 3.6))
     margins(fig)
     start = validation["starts"][0]
     rows = [(name, v["total"]) for name, v in validation["errors"][start].items() if "total" in v]
@@ -323,8 +407,7 @@ def validation_figure(validation: dict) -> str:
 
 def cumulative_figure(trace: dict, dt_s: float, bags: list[tuple[float, float]], name: str) -> str:
     """Cumulative simulated fuel over the cycle and the measured bag values at the end of each part (Figure 8)."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7.2, 2.8))
+    fig, ax = subplots(figsize=(7.2, 2.8))
     margins(fig, left=0.65)
     cumulative = np.cumsum(trace["fuel_rate_kg_s"]) * dt_s * 1000.0
     ax.plot(*display_trace(trace["time_s"] + dt_s, cumulative), color="black", linewidth=1.0,
@@ -339,9 +422,8 @@ def cumulative_figure(trace: dict, dt_s: float, bags: list[tuple[float, float]],
 
 def cross_cycle_figure(cycles: dict, names: list[str]) -> str:
     """Saving against each cycle's baseline, per cycle and schedule."""
-    plt = _pyplot()
     keys = list(cycles)
-    fig, ax = plt.subplots(figsize=(7.2, 3.0))
+    fig, ax = subplots(figsize=(7.2, 3.0))
     margins(fig, left=0.65, bottom=0.75)
     width = 0.8 / max(len(names), 1)
     x = np.arange(len(keys))

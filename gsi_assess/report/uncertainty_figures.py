@@ -13,8 +13,7 @@ def savings_interval_figure(cycle_result) -> str | None:
             if name != cycle_result.baseline and s.uncertainty is not None]
     if not rows:
         return None
-    plt = figures._pyplot()
-    fig, ax = plt.subplots(figsize=(7.2, 0.8 + 0.35 * len(rows)))
+    fig, ax = figures.subplots(figsize=(7.2, 0.8 + 0.35 * len(rows)))
     y = np.arange(len(rows))[::-1]
     value = np.array([s.saving_pct["total"] for _, s in rows])
     low = np.array([s.uncertainty.saving_pct["total"].low for _, s in rows])
@@ -30,8 +29,7 @@ def savings_interval_figure(cycle_result) -> str | None:
 
 def compliance_figure(driver_cycle, default_compliance: float | None) -> str:
     """The real-world saving against compliance: mean and 5th–95th percentile band of the simulated drivers."""
-    plt = figures._pyplot()
-    fig, ax = plt.subplots(figsize=(7.2, 2.8))
+    fig, ax = figures.subplots(figsize=(7.2, 2.8))
     curve = driver_cycle.compliance_curve
     x = np.array([p.compliance for p in curve]) * 100.0
     mean = np.array([p.saving_pct.mean for p in curve])
@@ -75,8 +73,7 @@ def fleet_figure(summary) -> str | None:
     stats = [s for s in summary.stats if s.weighted_co2_saving_g_km is not None]
     if not stats:
         return None
-    plt = figures._pyplot()
-    fig, ax = plt.subplots(figsize=(7.2, 0.9 + 0.7 * len(stats)))
+    fig, ax = figures.subplots(figsize=(7.2, 0.9 + 0.7 * len(stats)))
     labels, y = [], []
     for k, s in enumerate(stats):
         base = 2 * (len(stats) - 1 - k)
