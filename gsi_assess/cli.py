@@ -116,7 +116,7 @@ def cmd_cycle(args) -> int:
     registry = _registry()
     if args.list or not args.name:
         for entry in registry.entries("cycle"):
-            print(f"{entry.name:<22} {entry.spec.description}  [{entry.provider.distribution}]")
+            print(f"{entry.name:<22} {entry.description}  [{entry.provider.distribution}]")
         return EXIT_OK
     spec = registry.get("cycle", args.name)
     cycle = spec.load()

@@ -45,17 +45,15 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, ClassVar, Protocol, runtime_checkable
 
-from pydantic import BaseModel, Field
-
-from .params import ParamsModel
-
 if TYPE_CHECKING:
     import numpy as np
+    from pydantic import BaseModel
 
     from .context import RunContext
     from .driver.situation import AdviceSituation
     from .cycle import DriveCycle
     from .dossier import CycleEntry, LoadedDossier, VehicleSection
+    from .params import SearchParams
     from .results import AssessmentResult, PluginUse
     from .search.common import SearchSetting
     from .shifting import GearSequence
@@ -96,7 +94,10 @@ def _check_callable(value: Any, what: str, arguments: int, *, optional: bool = F
                         f"{value.__name__ if hasattr(value, '__name__') else value}{signature}") from None
 
 
-def _check_model(value: Any, what: str, base: type[BaseModel] = BaseModel) -> None:
+def _check_model(value: Any, what: str, base: type[BaseModel] | None = None) -> None:
+    from pydantic import BaseModel  # a spec with a model has its pydantic imported already
+
+    base = base or BaseModel
     if not (isinstance(value, type) and issubclass(value, base)):
         raise SpecError(f"{what} must be a pydantic model class (a subclass of {base.__module__}.{base.__qualname__})"
                         f", got {value!r}")
@@ -357,22 +358,14 @@ class ShiftStrategySpec(Spec):
 # ==========================================================================
 # Search strategies
 # ==========================================================================
-class SearchParams(ParamsModel):
-    """Base of every search strategy's ``params_model``: the fields the pipeline reads itself.
+def __getattr__(name: str) -> Any:
+    """:class:`SearchParams` (defined in :mod:`gsi_assess.params`), imported when first asked for: it is a
+    pydantic model, and importing the contract (every plugin does) should not import pydantic."""
+    if name == "SearchParams":
+        from .params import SearchParams
 
-    Subclass it and add the strategy's own fields (with units in their
-    descriptions); narrow ``strategy`` to a ``Literal`` of the registered name.
-    Like every :class:`~gsi_assess.params.ParamsModel` it is strict, finite,
-    frozen and closed, and its ``estimated_work`` states what a run will cost.
-    """
-
-    strategy: str = Field(description="Search strategy (the registered name).")
-    cycle: str | None = Field(None, description="Cycle to search on (default: the dossier's first).")
-
-    def proposed_names(self) -> list[str]:
-        """Names of the schedules this search will propose (checked against the dossier's before anything
-        runs); empty when it proposes none or cannot know them in advance."""
-        return []
+        return SearchParams
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 @dataclass(frozen=True)
@@ -469,6 +462,8 @@ class SearchStrategySpec(Spec):
 
     def validate(self) -> None:
         super().validate()
+        from .params import SearchParams
+
         _check_model(self.params_model, f"search strategy {self.name!r}: params_model", SearchParams)
         _check_model(self.result_model, f"search strategy {self.name!r}: result_model")
         clash = [f for f in SEARCH_ENVELOPE_FIELDS if f in self.result_model.model_fields]

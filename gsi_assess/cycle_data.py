@@ -21,9 +21,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from .cycle import DriveCycle, Phase
+from .cycle_metadata import CycleDataError, read_cycle_metadata
 from .resources import data_dir
 from .units import kmh_to_m_s
 
@@ -32,30 +32,6 @@ PHASE_KINDS = ("urban", "rural", "motorway", "mixed")
 
 TRACE_COLUMNS = ("time_s", "speed_kmh")
 """Header of every cycle CSV."""
-
-_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-
-
-class CycleDataError(ValueError):
-    """A cycle data file shipped with gsi-assess is malformed."""
-
-
-def read_cycle_metadata(name: str, *, directory: Path | None = None) -> dict:
-    """The parsed ``NAME.yaml``, checked for the keys the loader needs."""
-    path = (directory or data_dir("cycles")) / f"{name}.yaml"
-    try:
-        meta = yaml.load(path.read_text(encoding="utf-8"), Loader=_YAML_LOADER)
-    except FileNotFoundError:
-        raise CycleDataError(f"{path}: no metadata file for cycle {name!r}") from None
-    if not isinstance(meta, dict):
-        raise CycleDataError(f"{path}: expected a mapping")
-    missing = [k for k in ("name", "data", "description", "provenance", "phases") if k not in meta]
-    if missing:
-        raise CycleDataError(f"{path}: missing {', '.join(missing)}")
-    if meta["name"] != name:
-        raise CycleDataError(f"{path}: names cycle {meta['name']!r}, expected {name!r}")
-    return meta
-
 
 def read_trace_csv(path: Path) -> tuple[list[str], np.ndarray, np.ndarray]:
     """(provenance lines, time [s], speed [km/h]) of a cycle CSV."""

@@ -25,7 +25,7 @@ from __future__ import annotations
 import datetime as dt
 from typing import Annotated, Any
 
-from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Strict, field_validator
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, Strict, field_validator
 
 from . import limits as _limits
 from .errors import unsafe_characters
@@ -102,3 +102,21 @@ def _not_bool(value: Any) -> Any:
 NotBool = BeforeValidator(_not_bool)
 """For ``Literal`` numbers (``format_version: Literal[1]``): ``true`` equals 1 in Python, so a
 ``Literal[1]`` alone would accept it."""
+
+
+class SearchParams(ParamsModel):
+    """Base of every search strategy's ``params_model``: the fields the pipeline reads itself.
+
+    Subclass it and add the strategy's own fields (with units in their
+    descriptions); narrow ``strategy`` to a ``Literal`` of the registered name.
+    Like every :class:`~gsi_assess.params.ParamsModel` it is strict, finite,
+    frozen and closed, and its ``estimated_work`` states what a run will cost.
+    """
+
+    strategy: str = Field(description="Search strategy (the registered name).")
+    cycle: str | None = Field(None, description="Cycle to search on (default: the dossier's first).")
+
+    def proposed_names(self) -> list[str]:
+        """Names of the schedules this search will propose (checked against the dossier's before anything
+        runs); empty when it proposes none or cannot know them in advance."""
+        return []

@@ -46,26 +46,12 @@ from typing import Any, Iterable, Iterator
 
 import pluggy
 
-from . import PROJECT_NAME, __version__, hookspecs
+from . import PROJECT_NAME, __version__, builtins, hookimpl, hookspecs
 from .contract import KINDS, QUALIFIER_SEPARATOR, Kind, SpecError, kind
 from .errors import PluginNotFound, UserError
 
-BUILTIN_PLUGINS = (
-    "gsi_assess.builtins.nedc_cycles",
-    "gsi_assess.builtins.cadc_wltc_cycles",
-    "gsi_assess.builtins.recorded_trips",
-    "gsi_assess.builtins.quadratic_backend",
-    "gsi_assess.builtins.lookup_backend",
-    "gsi_assess.builtins.ramp_calibration_backend",
-    "gsi_assess.builtins.r83_schedule",
-    "gsi_assess.builtins.threshold_schedules",
-    "gsi_assess.builtins.gtr15_schedule",
-    "gsi_assess.builtins.gsi_logic_schedule",
-    "gsi_assess.builtins.searches",
-    "gsi_assess.builtins.report_writers",
-    "gsi_assess.builtins.driver_models",
-)
-"""Modules of the built-in plugins, in registration order."""
+BUILTIN_PLUGINS = builtins.MODULES
+"""Modules of the built-in plugins, in registration order (what each offers: :mod:`gsi_assess.builtins`)."""
 
 BUILTIN_DISTRIBUTION = "gsi-assess"
 ENV_PLUGINS = "GSI_ASSESS_PLUGINS"
@@ -124,6 +110,33 @@ class Entry:
     def qualified_name(self) -> str:
         """``distribution:name``: the name that picks this entry even when another plugin has the same."""
         return f"{self.provider.distribution}{QUALIFIER_SEPARATOR}{self.name}"
+
+    @property
+    def description(self) -> str:
+        """The item's one-line description (its spec's)."""
+        return getattr(self.spec, "description", "")
+
+
+class DeferredEntry(Entry):
+    """A built-in item, listed from its declaration (:mod:`gsi_assess.builtins`); its spec is made, by
+    importing the module and calling its hooks, the first time ``spec`` is asked for."""
+
+    def __init__(self, kind_key: str, name: str, description: str, provider: Provider,
+                 contributions: "_DeferredContributions") -> None:
+        for attr, value in (("kind", kind_key), ("name", name), ("provider", provider),
+                            ("_description", description), ("_contributions", contributions)):
+            object.__setattr__(self, attr, value)
+
+    def __getattr__(self, attr: str) -> Any:  # only reached while ``spec`` is not yet an attribute
+        if attr != "spec":
+            raise AttributeError(attr)
+        spec = object.__getattribute__(self, "_contributions").spec(self.kind, self.name)
+        object.__setattr__(self, "spec", spec)
+        return spec
+
+    @property
+    def description(self) -> str:
+        return object.__getattribute__(self, "_description")
 
 
 @dataclass(frozen=True)
@@ -219,7 +232,7 @@ class Registry:
         """Every entry as a JSON-ready record (for ``gsi-assess plugins --json``)."""
         clashing = {(k, n) for k, n, _ in self.clashes()}
         return [
-            {"kind": k.key, "name": e.name, "description": getattr(e.spec, "description", ""),
+            {"kind": k.key, "name": e.name, "description": e.description,
              "plugin": e.provider.plugin, "distribution": e.provider.distribution, "version": e.provider.version,
              "qualified_name": e.qualified_name, "clash": (k.key, e.name) in clashing}
             for k in KINDS for e in self.entries(k.key)
@@ -332,6 +345,54 @@ def _contributions(manager: pluggy.PluginManager, plugin: Any, others: list[Any]
     return items, reasons, offered
 
 
+class _BuiltinPlugin:
+    """A built-in module as pluggy sees it before the module is imported: one hook implementation per
+    kind the module declares (:func:`gsi_assess.builtins.offers`), which imports the module and calls
+    the module's own hook."""
+
+    def __init__(self, module_name: str, kind_keys: Iterable[str]) -> None:
+        self.__name__ = module_name
+        for k in map(kind, kind_keys):
+            setattr(self, k.hook, self._forwarding(module_name, k.hook))
+
+    @staticmethod
+    def _forwarding(module_name: str, hook_name: str):
+        @hookimpl
+        def forward():
+            return getattr(importlib.import_module(module_name), hook_name)()
+
+        forward.__name__ = forward.__qualname__ = hook_name
+        return forward
+
+
+class _DeferredContributions:
+    """The specs of one built-in plugin, made on first use and checked against its declaration."""
+
+    def __init__(self, manager: pluggy.PluginManager, plugin: _BuiltinPlugin, declared: dict[str, dict[str, str]]
+                 ) -> None:
+        self.manager = manager
+        self.plugin = plugin
+        self.declared = declared
+        self._specs: dict[tuple[str, str], Any] | None = None
+
+    def spec(self, kind_key: str, name: str) -> Any:
+        if self._specs is None:
+            self._specs = self._make()
+        return self._specs[(kind_key, name)]
+
+    def _make(self) -> dict[tuple[str, str], Any]:
+        others = [p for p in self.manager.get_plugins() if p is not self.plugin]
+        items, reasons, _ = _contributions(self.manager, self.plugin, others)
+        made = {(k.key, spec.name): spec for k, spec in items}
+        declared = {(k, n): d for k, names in self.declared.items() for n, d in names.items()}
+        wrong = sorted(key for key in set(made) | set(declared)
+                       if key not in made or made[key].description != declared.get(key))
+        if reasons or wrong:  # a bug of gsi-assess, not of the user's installation
+            raise RuntimeError(f"built-in plugin {self.plugin.__name__} does not offer what gsi_assess.builtins "
+                               f"declares: " + "; ".join(reasons + [f"{k} {n!r}" for k, n in wrong]))
+        return made
+
+
 class _Discovery:
     """One run of discovery: registers plugins one by one, keeping the good and naming the bad."""
 
@@ -381,6 +442,18 @@ class _Discovery:
         for k, spec in items:
             self.registry._add(Entry(k.key, spec.name, spec, provider))
 
+    def add_builtin(self, module_name: str) -> None:
+        """Register a built-in module from its declaration; its hooks run when one of its specs is used."""
+        declared = builtins.offers(module_name)
+        plugin = _BuiltinPlugin(module_name, declared)
+        self.manager.register(plugin, name=module_name)
+        self.plugins.append(plugin)
+        provider = Provider(module_name, BUILTIN_DISTRIBUTION, __version__)
+        contributions = _DeferredContributions(self.manager, plugin, declared)
+        for kind_key, names in declared.items():
+            for name, description in names.items():
+                self.registry._add(DeferredEntry(kind_key, name, description, provider, contributions))
+
     def _skip(self, provider: Provider, reasons: list[str], withheld: tuple = ()) -> None:
         broken = BrokenPlugin(provider, tuple(reasons), withheld)
         self.registry.broken.append(broken)
@@ -398,8 +471,7 @@ def build_registry(extra_plugins: Iterable[Any] = (), *, load_entry_points: bool
     """Build a plugin manager with every plugin loaded and return its registry."""
     discovery = _Discovery()
     for module_name in BUILTIN_PLUGINS:
-        module = importlib.import_module(module_name)  # a built-in that fails to import is a bug: let it raise
-        discovery.add(module_name, lambda m=module: m, Provider(module_name, BUILTIN_DISTRIBUTION, __version__))
+        discovery.add_builtin(module_name)
 
     if load_entry_points:
         found = sorted(entry_points(group=PROJECT_NAME),

@@ -321,6 +321,44 @@ def test_builtins_are_registered_as_ordinary_plugins():
     assert registry.broken == []
 
 
+def test_each_builtin_module_offers_exactly_what_its_declaration_lists():
+    from gsi_assess.builtins import offers
+    from gsi_assess.plugins import BUILTIN_PLUGINS
+
+    registry = build_registry(load_entry_points=False)
+    for module in BUILTIN_PLUGINS:
+        for kind, names in offers(module).items():
+            for name, description in names.items():
+                entry = registry.entry(kind, name)
+                assert entry.provider.plugin == module
+                assert entry.spec.name == name and entry.spec.description == description  # the spec, made now
+
+
+def test_a_builtin_module_offering_other_items_than_declared_is_a_bug_named_on_first_use(monkeypatch):
+    from gsi_assess.builtins import report_writers
+
+    monkeypatch.setattr(report_writers, "_DESCRIBED", {**report_writers._DESCRIBED, "json": "something else"})
+    registry = build_registry(load_entry_points=False)
+    assert registry.entry("report_writer", "json").description == report_writers.described(
+        report_writers.__name__, "report_writer")["json"]  # listed from the declaration
+    with pytest.raises(RuntimeError, match=r"gsi_assess.builtins.report_writers does not offer .*'json'"):
+        registry.get("report_writer", "json")
+
+
+LISTING_PROBE = """
+import sys
+from gsi_assess.cli import main
+code = main(sys.argv[1:])
+print("LOADED=" + ",".join(m for m in ("numpy", "gsi_assess.builtins.searches", "gsi_assess.nedc") if m in sys.modules))
+"""
+
+
+@pytest.mark.parametrize("argv", [["plugins"], ["plugins", "--json"], ["cycle", "--list"]])
+def test_listing_the_plugins_imports_neither_numpy_nor_a_builtin_module(argv):
+    out = subprocess.run([sys.executable, "-c", LISTING_PROBE, *argv], capture_output=True, text=True, check=True)
+    assert out.stdout.strip().splitlines()[-1] == "LOADED="
+
+
 def test_plugin_given_at_runtime_is_registered():
     plugin = types.ModuleType("runtime_plugin")
     plugin.gsi_assess_cycles = hookimpl(lambda: [CycleSpec("runtime_cycle", lambda: None, "x")])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from gsi_assess import hookimpl
+from gsi_assess.builtins import described
 from gsi_assess.contract import DriverModelSpec
 from gsi_assess.driver.models import (
     AdviceFollowerParams,
@@ -11,12 +12,12 @@ from gsi_assess.driver.models import (
     build_follower_share,
 )
 
+_DESCRIBED = described(__name__, "driver_model")
+
 
 @hookimpl
 def gsi_assess_driver_models():
     return [
-        DriverModelSpec("advice_follower", AdviceFollowerParams, build_advice_follower,
-                        "each advice followed with a probability, after a reaction delay; else the fallback"),
-        DriverModelSpec("follower_share", FollowerShareParams, build_follower_share,
-                        "a share of the drivers follows every advice after a reaction delay; the others never"),
+        DriverModelSpec("advice_follower", AdviceFollowerParams, build_advice_follower, _DESCRIBED["advice_follower"]),
+        DriverModelSpec("follower_share", FollowerShareParams, build_follower_share, _DESCRIBED["follower_share"]),
     ]

@@ -8,9 +8,12 @@ from typing import Literal
 from pydantic import Field
 
 from gsi_assess import hookimpl
+from gsi_assess.builtins import described
 from gsi_assess.contract import ShiftStrategySpec
 from gsi_assess.params import Name, ParamsModel
 from gsi_assess.shifting import GearSequence, declutch_points
+
+_DESCRIBED = described(__name__, "shift_strategy")
 
 
 class GsiLogicParams(ParamsModel):
@@ -49,5 +52,4 @@ def build_gsi_logic(params: GsiLogicParams, context) -> GsiLogicSchedule:
 
 @hookimpl
 def gsi_assess_shift_strategies():
-    return [ShiftStrategySpec("gsi_logic", GsiLogicParams, build_gsi_logic,
-                              "rule-based GSI: lowest-fuel gear within speed and torque-reserve limits, dwell time")]
+    return [ShiftStrategySpec("gsi_logic", GsiLogicParams, build_gsi_logic, _DESCRIBED["gsi_logic"])]

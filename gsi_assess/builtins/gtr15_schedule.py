@@ -8,10 +8,13 @@ from typing import Literal
 import numpy as np
 
 from gsi_assess import hookimpl
+from gsi_assess.builtins import described
 from gsi_assess.contract import ShiftStrategySpec
 from gsi_assess.params import Name, ParamsModel
 from gsi_assess.shifting import GearSequence
 from gsi_assess.units import KMH_PER_M_S, RPM_PER_RAD_S
+
+_DESCRIBED = described(__name__, "shift_strategy")
 
 
 class Gtr15Params(ParamsModel):
@@ -86,5 +89,4 @@ def build_gtr15(params: Gtr15Params, context) -> Gtr15Schedule:
 
 @hookimpl
 def gsi_assess_shift_strategies():
-    return [ShiftStrategySpec("gtr15", Gtr15Params, build_gtr15,
-                              "UN GTR 15 Annex 2 (WLTP) gear-shift calculation; 125/125 reference cases")]
+    return [ShiftStrategySpec("gtr15", Gtr15Params, build_gtr15, _DESCRIBED["gtr15"])]

@@ -8,10 +8,13 @@ from typing import Literal
 from pydantic import Field, model_validator
 
 from gsi_assess import hookimpl
+from gsi_assess.builtins import described
 from gsi_assess.cold_start import ColdStartSection
 from gsi_assess.contract import ModelBackendSpec
 from gsi_assess.params import ParamsModel
 from gsi_assess.units import G_PER_KG
+
+_DESCRIBED = described(__name__, "vehicle_model")
 
 
 class LookupParams(ParamsModel):
@@ -85,5 +88,4 @@ def build_lookup(params: LookupParams, vehicle, context):
 
 @hookimpl
 def gsi_assess_vehicle_models():
-    return [ModelBackendSpec("lookup", LookupParams, build_lookup,
-                             "fuel map on an engine-speed × net-engine-torque grid (CSV), interpolated linearly")]
+    return [ModelBackendSpec("lookup", LookupParams, build_lookup, _DESCRIBED["lookup"])]

@@ -3,15 +3,16 @@
 from __future__ import annotations
 
 from gsi_assess import hookimpl
+from gsi_assess.builtins import described
 from gsi_assess.contract import CycleSpec
 from gsi_assess.nedc import nedc_automatic, nedc_manual
+
+_DESCRIBED = described(__name__, "cycle")
 
 
 @hookimpl
 def gsi_assess_cycles():
     return [
-        CycleSpec("nedc_manual", nedc_manual,
-                  "NEDC (UN/ECE R83 Annex 4a), manual-gearbox trace with prescribed gears; 1180 s"),
-        CycleSpec("nedc_automatic", nedc_automatic,
-                  "NEDC (UN/ECE R83 Annex 4a), automatic-transmission trace; 1180 s; STD = R83 shift times"),
+        CycleSpec("nedc_manual", nedc_manual, _DESCRIBED["nedc_manual"]),
+        CycleSpec("nedc_automatic", nedc_automatic, _DESCRIBED["nedc_automatic"]),
     ]

@@ -7,6 +7,7 @@ from typing import Literal
 from pydantic import Field, model_validator
 
 from gsi_assess import hookimpl
+from gsi_assess.builtins import described
 from gsi_assess.contract import ModelBackendSpec
 from gsi_assess.models.quadratic import QuadraticModel, coefficients_to_si
 from gsi_assess.models.validity import ValiditySection, surface_domain
@@ -14,6 +15,8 @@ from gsi_assess.params import ParamsModel
 from gsi_assess.units import G_PER_KG
 from gsi_assess.validation import validate
 from gsi_assess.yamlsource import read_yaml
+
+_DESCRIBED = described(__name__, "vehicle_model")
 
 
 class Surface(ParamsModel):
@@ -99,5 +102,4 @@ def build_quadratic(params: QuadraticParams, vehicle, context) -> QuadraticModel
 
 @hookimpl
 def gsi_assess_vehicle_models():
-    return [ModelBackendSpec("quadratic", QuadraticParams, build_quadratic,
-                             "one quadratic fuel-rate surface per gear in road speed and tractive force (the study's)")]
+    return [ModelBackendSpec("quadratic", QuadraticParams, build_quadratic, _DESCRIBED["quadratic"])]

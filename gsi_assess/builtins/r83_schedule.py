@@ -8,6 +8,7 @@ from typing import Literal
 from pydantic import Field
 
 from gsi_assess import hookimpl
+from gsi_assess.builtins import described
 from gsi_assess.contract import ShiftStrategySpec
 from gsi_assess.params import Name, ParamsModel
 from gsi_assess.shifting import (
@@ -17,6 +18,8 @@ from gsi_assess.shifting import (
     speeds_reading_sequence,
     standard_sequence,
 )
+
+_DESCRIBED = described(__name__, "shift_strategy")
 
 
 class R83Params(ParamsModel):
@@ -81,5 +84,4 @@ def build_r83(params: R83Params, context) -> R83Schedule:
 
 @hookimpl
 def gsi_assess_shift_strategies():
-    return [ShiftStrategySpec("r83", R83Params, build_r83,
-                              "standard schedule: R83 manual-NEDC gear-change times applied to the trace driven")]
+    return [ShiftStrategySpec("r83", R83Params, build_r83, _DESCRIBED["r83"])]

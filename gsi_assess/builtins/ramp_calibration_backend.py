@@ -13,6 +13,7 @@ from typing import Literal
 from pydantic import Field
 
 from gsi_assess import hookimpl
+from gsi_assess.builtins import described
 from gsi_assess.calibration.fit import CalibrationRefused, FitSettings, calibrate
 from gsi_assess.calibration.recording import all_tests, read_recording
 from gsi_assess.calibration.selection import SelectionSettings
@@ -20,6 +21,8 @@ from gsi_assess.contract import ModelBackendSpec
 from gsi_assess.errors import UserError
 from gsi_assess.params import ParamsModel
 from gsi_assess.units import G_PER_KG
+
+_DESCRIBED = described(__name__, "vehicle_model")
 
 
 class RampCalibrationParams(ParamsModel):
@@ -83,4 +86,4 @@ def build_ramp_calibration(params: RampCalibrationParams, vehicle, context):
 @hookimpl
 def gsi_assess_vehicle_models():
     return [ModelBackendSpec("ramp_calibration", RampCalibrationParams, build_ramp_calibration,
-                             "quadratic surfaces per gear calibrated from pedal-ramp chassis-dynamometer recordings")]
+                             _DESCRIBED["ramp_calibration"])]

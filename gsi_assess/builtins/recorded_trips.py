@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from gsi_assess import hookimpl
+from gsi_assess.builtins import described
 from gsi_assess.contract import CycleSpec
 
 
@@ -19,5 +20,4 @@ def read_trip(path: Path, entry):
 
 @hookimpl
 def gsi_assess_cycles():
-    return [CycleSpec("csv", None, "a recorded trip from a CSV file (time, speed, optional grade), validated and "
-                                   "resampled", read_file=read_trip)]
+    return [CycleSpec("csv", None, described(__name__, "cycle")["csv"], read_file=read_trip)]

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 from gsi_assess import hookimpl
+from gsi_assess.builtins import described
 from gsi_assess.contract import ReportWriterSpec
+
+_DESCRIBED = described(__name__, "report_writer")
 
 
 def _write_json(report, staging):
@@ -27,8 +30,8 @@ def _write_pdf(report, staging):
 @hookimpl
 def gsi_assess_report_writers():
     return [
-        ReportWriterSpec("json", _write_json, "results.json: every computed figure, machine-readable"),
-        ReportWriterSpec("html", _write_html, "report.html: the engineer's report with tables and figures"),
-        ReportWriterSpec("pdf", _write_pdf, "report.pdf: the same report, inputs embedded, signed (PAdES B-B)",
+        ReportWriterSpec("json", _write_json, _DESCRIBED["json"]),
+        ReportWriterSpec("html", _write_html, _DESCRIBED["html"]),
+        ReportWriterSpec("pdf", _write_pdf, _DESCRIBED["pdf"],
                          signs=True),
     ]

@@ -16,7 +16,10 @@ pipeline through the registry like any dossier schedule:
 from __future__ import annotations
 
 from gsi_assess import hookimpl
+from gsi_assess.builtins import described
 from gsi_assess.contract import FuelBound, ProposedSchedule, SearchOutcome, SearchStrategySpec
+
+_DESCRIBED = described(__name__, "search_strategy")
 
 
 def _threshold_proposal(params, best) -> tuple[ProposedSchedule, ...]:
@@ -69,12 +72,8 @@ def gsi_assess_search_strategies():
     from gsi_assess.search.outcome import DpBoundResult, GeneticSearchResult, GridSearchResult
 
     return [
-        SearchStrategySpec("grid", GridParams, GridSearchResult, _grid,
-                           "exhaustive grid of upshift points (the study's), plus the exact optimum of a fine grid"),
-        SearchStrategySpec("genetic", GeneticParams, GeneticSearchResult, _genetic,
-                           "multi-objective NSGA-II (pymoo) over continuous upshift speeds"),
-        SearchStrategySpec("dp", DpParams, DpBoundResult, _dp,
-                           "dynamic-programming lower bound on fuel over all gear sequences"),
-        SearchStrategySpec("gsi_logic", GsiSearchParams, GsiSearchResult, _gsi,
-                           "grid over the GSI logic's parameters: outputs a GSI calibration"),
+        SearchStrategySpec("grid", GridParams, GridSearchResult, _grid, _DESCRIBED["grid"]),
+        SearchStrategySpec("genetic", GeneticParams, GeneticSearchResult, _genetic, _DESCRIBED["genetic"]),
+        SearchStrategySpec("dp", DpParams, DpBoundResult, _dp, _DESCRIBED["dp"]),
+        SearchStrategySpec("gsi_logic", GsiSearchParams, GsiSearchResult, _gsi, _DESCRIBED["gsi_logic"]),
     ]

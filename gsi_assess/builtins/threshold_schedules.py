@@ -10,6 +10,7 @@ import numpy as np
 from pydantic import Field
 
 from gsi_assess import hookimpl
+from gsi_assess.builtins import described
 from gsi_assess.contract import ShiftStrategySpec
 from gsi_assess.params import Name, ParamsModel
 from gsi_assess.shifting import (
@@ -21,6 +22,8 @@ from gsi_assess.shifting import (
     to_m_s,
 )
 from gsi_assess.units import KMH_PER_M_S, kmh_to_m_s
+
+_DESCRIBED = described(__name__, "shift_strategy")
 
 
 # --------------------------------------------------------- speed thresholds
@@ -127,8 +130,6 @@ def build_typical(params: TypicalParams, context) -> TypicalSchedule:
 @hookimpl
 def gsi_assess_shift_strategies():
     return [
-        ShiftStrategySpec("speed_thresholds", ThresholdParams, build_thresholds,
-                          "upshift speed per gear, downshift 0.5 km/h lower, de-clutch points kept"),
-        ShiftStrategySpec("typical_driver", TypicalParams, build_typical,
-                          "typical-driver upshift speeds of EU GSI type approval (15, 35, 50 … km/h)"),
+        ShiftStrategySpec("speed_thresholds", ThresholdParams, build_thresholds, _DESCRIBED["speed_thresholds"]),
+        ShiftStrategySpec("typical_driver", TypicalParams, build_typical, _DESCRIBED["typical_driver"]),
     ]
