@@ -23,8 +23,9 @@ PLANTED = {
 
 @pytest.fixture(scope="module")
 def hostile_fleet(tmp_path_factory):
-    """Two good dossiers and three hostile ones: one that works too long, one that needs too much memory,
-    one that tries to read the process environment through a symlinked trip file."""
+    """Two good dossiers and hostile ones: one that works too long, one that needs too much memory, one that
+    tries to read the process environment through a symlinked trip file, and three refused when resolved
+    (a NaN mass, a trip whose header holds the passphrase's value, an alias bomb)."""
     folder = tmp_path_factory.mktemp("hostile")
     spec = importlib.util.spec_from_file_location("make_fleet_hostile", REPO / "examples" / "fleet" / "make_fleet.py")
     module = importlib.util.module_from_spec(spec)
@@ -56,6 +57,16 @@ def hostile_fleet(tmp_path_factory):
     # A trip file that is the process environment.
     os.symlink("/proc/self/environ", folder / "dossiers" / "environ.csv")
     add("reads-environ", dict(base, cycles=[{"name": "csv", "file": "environ.csv"}] + base["cycles"]))
+    # Dossiers refused when resolved, in their own processes like the rest.
+    add("nan-mass", dict(base, vehicle=dict(base["vehicle"], test_mass_kg=float("nan"))))
+    (folder / "dossiers" / "secret.csv").write_text(  # a header carrying a value of the authority's environment
+        f"GSI_ASSESS_KEY_PASSPHRASE={PLANTED['GSI_ASSESS_KEY_PASSPHRASE']},speed_kmh\n0,0\n1,1\n", encoding="utf-8")
+    add("echoes-a-secret", dict(base, cycles=[{"name": "csv", "file": "secret.csv"}] + base["cycles"]))
+    add("alias-bomb", dict(base))
+    bomb = "\n".join(["bomb:", "  a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
+                     + [f"  a{k}: &a{k} [{', '.join([f'*a{k - 1}'] * 10)}]" for k in range(1, 9)])
+    path = folder / "dossiers" / "alias-bomb.yaml"
+    path.write_text(path.read_text(encoding="utf-8") + bomb + "\n", encoding="utf-8")
     fleet.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
     return fleet
 
@@ -99,6 +110,11 @@ def test_hostile_members_fail_with_the_limit_they_hit_and_the_rest_complete(host
     assert "time limit dossier_seconds = 15 s" in records["too-long"]["error"]
     assert "memory limit dossier_memory_mb = 380 MiB" in records["too-big"]["error"]
     assert records["reads-environ"]["status"] == "failed" and "cycles[0].file" in records["reads-environ"]["error"]
+    assert "vehicle.test_mass_kg" in records["nan-mass"]["error"]
+    assert "secret.csv" in records["echoes-a-secret"]["error"]
+    assert "yaml_nodes" in records["alias-bomb"]["error"]
+    assert {k: r["status"] for k, r in records.items() if k not in ("v001", "v002")} == {
+        k: "failed" for k in ("too-long", "too-big", "reads-environ", "nan-mass", "echoes-a-secret", "alias-bomb")}
     assert (out / "dossiers" / "v001" / "results.json").is_file()
 
 

@@ -177,11 +177,61 @@ FIELD_CASES = [
 ]
 
 
-@pytest.mark.parametrize("field, value, expected", FIELD_CASES,
+YAML_CASES = [
+    # (name, lines put before the dossier's YAML, text the message must contain)
+    ("a set", "tags: !!set {a, b}\n", "!!set"),
+    ("a non-text key", "? [a, b]\n: 1\n", "is not text"),
+    ("an object tag", "x: !!python/object/apply:os.system [id]\n", "is not allowed"),
+    ("a key given twice", "assessment: {}\n", "duplicate key 'assessment'"),
+]
+
+
+@pytest.fixture(scope="module")
+def field_corpus(inline_dossier, authority_pki, tmp_path_factory) -> tuple[dict[str, tuple[dict, Path]], float]:
+    """Every case of FIELD_CASES and YAML_CASES refused by one fresh interpreter, each dossier in its own folder:
+    case id → ({code, err}, its output folder), and the interpreter's peak RSS [MB]."""
+    import yaml
+
+    root = tmp_path_factory.mktemp("fields")
+    texts = {_field_id(n): yaml.safe_dump(_set(inline_dossier, f, v), sort_keys=False, allow_unicode=True)
+             for n, (f, v, _) in enumerate(FIELD_CASES)}
+    base = yaml.safe_dump(inline_dossier, sort_keys=False)
+    texts.update({name: lines + base for name, lines, _ in YAML_CASES})
+    commands, outs = [], []
+    for n, text in enumerate(texts.values()):
+        (root / str(n)).mkdir()
+        (root / str(n) / "hostile.yaml").write_text(text, encoding="utf-8")
+        outs.append(root / str(n) / "OUT")
+        commands.append([str(root / str(n) / "hostile.yaml"), "-o", str(outs[-1]), "--test-pki", str(authority_pki)])
+    results, peak_mb = run_isolated(commands, root)
+    return {key: (result, out) for key, result, out in zip(texts, results, outs)}, peak_mb
+
+
+def _field_id(n: int) -> str:
+    return f"field case {n}"
+
+
+def _refused_in_corpus(field_corpus, key: str) -> str:
+    (result, out), _ = field_corpus[0][key], field_corpus[1]
+    assert result["code"] == 2, result["err"][-2000:]
+    assert not out.exists()
+    return _single_error(result["err"])
+
+
+@pytest.mark.parametrize("n, expected", [(n, e) for n, (_, _, e) in enumerate(FIELD_CASES)],
                          ids=[f"{f}={str(v)[:20]}" for f, v, _ in FIELD_CASES])
-def test_bad_field_is_refused_with_its_name(inline_dossier, tmp_path, capsys, field, value, expected):
-    message = _run_bad(_write(tmp_path, _set(inline_dossier, field, value)), capsys)
-    assert expected in message
+def test_bad_field_is_refused_with_its_name(field_corpus, n, expected):
+    assert expected in _refused_in_corpus(field_corpus, _field_id(n))
+
+
+@pytest.mark.parametrize("name, text, expected", YAML_CASES, ids=[name for name, _, _ in YAML_CASES])
+def test_yaml_beyond_plain_data_is_refused_with_its_line(field_corpus, name, text, expected):
+    message = _refused_in_corpus(field_corpus, name)
+    assert expected in message and "hostile.yaml:" in message
+
+
+def test_refusing_bad_fields_stays_within_the_memory_bound(field_corpus):
+    assert field_corpus[1] < PEAK_RSS_BOUND_MB, f"peak RSS {field_corpus[1]:.0f} MB"
 
 
 # ------------------------------------------------------------- confined files
@@ -457,3 +507,29 @@ def test_a_fleet_file_is_as_strict_as_a_dossier(nested_example):
     with pytest.raises(UserError) as caught:
         load_fleet_file(path)
     assert caught.value.field == "target_g_co2_km"
+
+
+def test_two_allowed_files_of_one_name_are_both_embedded_under_distinct_names(tmp_path, monkeypatch):
+    # Once both went in as external/trip.csv and the second was silently missing from the report.
+    from types import SimpleNamespace
+
+    import gsi_assess.report.pdf_report as pdf_report
+    from gsi_assess.contract import InputSource
+
+    monkeypatch.setattr(pdf_report, "results_json", lambda result: "{}")
+    dossier = tmp_path / "dossier" / "dossier.yaml"
+    dossier.parent.mkdir()
+    dossier.write_text("format: gsi-assess-dossier\n")
+    trips = []
+    for folder in ("lab-a", "lab-b"):
+        (tmp_path / folder).mkdir()
+        trips.append(tmp_path / folder / "trip.csv")
+        trips[-1].write_text(f"time_s,speed_kmh\n0,0\n# {folder}\n")
+    report = SimpleNamespace(dossier=SimpleNamespace(path=dossier, base_dir=dossier.parent), result=None,
+                             inputs=[InputSource(f"cycles[{i}].file", str(p), p) for i, p in enumerate(trips)],
+                             error=lambda message, **where: AssertionError(message))
+    names = {name: data for name, data, _ in pdf_report.attachments_for(report)}
+    external = sorted(n for n in names if n.startswith("external/"))
+    assert len(external) == 2 and all(n.endswith("/trip.csv") for n in external)
+    assert {names[n] for n in external} == {p.read_bytes() for p in trips}
+    assert not any(str(tmp_path) in n for n in names)  # where the authority keeps its files is not published

@@ -8,6 +8,7 @@ directory is discarded).
 from __future__ import annotations
 
 import datetime as dt
+import hashlib
 from pathlib import Path
 
 from .json_report import RESULTS_FILE, results_json
@@ -17,13 +18,17 @@ REPORT_FILE = "report.pdf"
 
 def attachment_name(given: str, resolved: Path, base_dir: Path, package: str | None = None) -> str:
     """Name of an input inside the PDF: its path relative to the dossier where possible; a plugin's
-    resource as ``plugins/PACKAGE/PATH``."""
+    resource as ``plugins/PACKAGE/PATH``; a file from a folder the authority allowed as
+    ``external/FOLDER-ID/NAME``, where FOLDER-ID (8 hex digits of the SHA-256 of the file's resolved
+    folder) keeps two files of one name from two folders apart without publishing where they lie."""
     if package is not None:
         return f"plugins/{package}/{given}"
+    real = resolved.resolve()
     try:
-        return resolved.resolve().relative_to(base_dir.resolve()).as_posix()
+        return real.relative_to(base_dir.resolve()).as_posix()
     except ValueError:
-        return f"external/{resolved.name}"
+        folder_id = hashlib.sha256(str(real.parent).encode("utf-8", "surrogateescape")).hexdigest()[:8]
+        return f"external/{folder_id}/{real.name}"
 
 
 def attachments_for(report) -> list[tuple[str, bytes, str]]:
@@ -36,12 +41,17 @@ def attachments_for(report) -> list[tuple[str, bytes, str]]:
 
     loaded = report.dossier
     items = [(loaded.path.name, loaded.path.read_bytes(), "dossier")]
-    seen = {loaded.path.name}
+    seen = {loaded.path.name: loaded.path.resolve()}
     for source in report.inputs:
         name = attachment_name(source.given, source.path, loaded.base_dir, source.package)
-        if name not in seen:
-            seen.add(name)
-            items.append((name, source.path.read_bytes(), f"input {source.given}, named by {source.role}"))
+        real = source.path.resolve()
+        if name in seen:
+            if seen[name] != real:  # one name, two files: the report would carry only one of them
+                raise report.error(f"two inputs would be embedded as {name!r} ({seen[name]} and {real})",
+                                   hint="rename one of the files")
+            continue
+        seen[name] = real
+        items.append((name, source.path.read_bytes(), f"input {source.given}, named by {source.role}"))
     items.append((RESULTS_FILE, results_json(report.result).encode("utf-8"), "results of this assessment"))
     for name, data, _ in items:
         refuse_key_material(name, data, file=str(loaded.path))
