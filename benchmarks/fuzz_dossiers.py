@@ -331,7 +331,7 @@ def main() -> None:
             shutil.rmtree(out, ignore_errors=True)
             outcome = classify(validate, run)
             counts[outcome] = counts.get(outcome, 0) + 1
-            if args.all and outcome in CLEAN:
+            if outcome in CLEAN and (args.all or outcome == "refused by the run only"):
                 emit({"outcome": outcome, "mutation": what, "validate": validate["code"], "run": run["code"],
                       "err": (validate["err"] or run["err"])[-300:]})
             if outcome not in CLEAN:

@@ -169,6 +169,7 @@ FIELD_CASES = [
     ("search[1].min_dwell_s", NAN, "search[1].min_dwell_s"),
     ("schedules[1].name", "\x1b[2J\x1b[31mA", "control or formatting"),
     ("schedules[1].name", "A\u202eDTS", "control or formatting"),
+    ("cycles[0].label", "NEDC\x1b[1A\x1b[2K", "cycles[0].label"),
     ("schedules[1].name", "A" * 500, "name_chars"),
     ("schedules[1].name", "A ", "spaces"),
     ("schedules[1].name", "A" * 20_000, "text_chars"),

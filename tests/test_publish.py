@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -155,6 +156,43 @@ with publish.publishing({str(out)!r}) as stage:
     assert _leftovers(out) == [] and _manifest_matches(out)
 
 
+@contextlib.contextmanager
+def _watching(out: Path):
+    """Read the folder's results.json and report.html every few milliseconds while the body runs, as a
+    reader of the published outputs would: what each read found ('absent', the report number, or for
+    the report 'complete'/'partial')."""
+    import threading
+
+    seen = {"results": [], "reports": []}
+    stop = threading.Event()
+
+    def read(name: str) -> bytes | None:
+        try:
+            return (out / name).read_bytes()
+        except (FileNotFoundError, NotADirectoryError):
+            return None
+
+    def watch() -> None:
+        while not stop.wait(0.005):
+            data = read("results.json")
+            try:
+                seen["results"].append("absent" if data is None else
+                                       json.loads(data)["assessment"]["report_number"])
+            except ValueError:
+                seen["results"].append("partial")
+            html = read("report.html")
+            seen["reports"].append("absent" if html is None else
+                                   "complete" if html.rstrip().endswith(b"</html>") else "partial")
+
+    thread = threading.Thread(target=watch, daemon=True)
+    thread.start()
+    try:
+        yield seen
+    finally:
+        stop.set()
+        thread.join()
+
+
 def test_two_concurrent_runs_into_one_folder_never_mix_or_delete_a_report(light, tmp_path):
     folder, dossiers = light
     out = tmp_path / "out"
@@ -162,7 +200,13 @@ def test_two_concurrent_runs_into_one_folder_never_mix_or_delete_a_report(light,
     failing = _start(dossiers["slow"], out, env)  # creates the folder, holds it, then fails
     _wait_for(tmp_path / "ready", failing)
     good = [_start(dossiers[tag], out, env) for tag in ("A", "B")]
-    results = [p.communicate(timeout=300) + (p.returncode,) for p in [failing, *good]]
+    with _watching(out) as seen:
+        results = [p.communicate(timeout=300) + (p.returncode,) for p in [failing, *good]]
+    assert seen["results"] and seen["results"][0] == "absent"  # published while watched
+    first = seen["results"].index(next(r for r in seen["results"] if r != "absent"))
+    assert "absent" not in seen["results"][first:], "results.json was deleted after it was published"
+    assert set(seen["results"][first:]) <= {"RUN-A", "RUN-B"}, "a partial results.json was seen"
+    assert set(seen["reports"]) <= {"absent", "complete"}, "a partial report.html was seen"
     assert results[0][2] == 2 and "slow writer fails on purpose" in results[0][1]  # a plugin fault: exit 2
     assert [r[2] for r in results[1:]] == [0, 0], results
     assert any("waiting for" in r[1] for r in results[1:])
