@@ -286,13 +286,41 @@ class ModelBackendSpec(Spec):
         _check_callable(self.build, f"vehicle-model backend {self.name!r}: build", 3)
 
 
-MODEL_CAPABILITIES: dict[str, str] = {}
+MODEL_CAPABILITIES: dict[str, str] = {
+    "cold_start": (
+        "a gsi_assess.models.base.ColdStartModel: fuel_rate_kg_s(trace, dt_s, conditions) [kg/s] per interval of "
+        "a run from a cold start and describe() (a JSON-ready dict); optionally warm_up(trace, dt_s, conditions), "
+        "check(conditions) and fitted(...). Without it a cycle with start: cold is refused."),
+    "validity_domain": (
+        "a gsi_assess.models.validity.ValidityDomain: kind ('grid', 'data', 'declared' or 'unknown'), "
+        "outside(gear, speed_m_s, force_n) (True where a fuel rate lies outside the model's data, or None where "
+        "unknown) and describe() (a JSON-ready dict with kind and criterion). Without it the domain is unknown "
+        "and the results say so."),
+    "calibration": (
+        "a gsi_assess.calibration.fit.Calibration: the ramp-test fit the model came from; the uncertainty "
+        "intervals propagate its data. Without it the modelled results carry no interval."),
+    "fuel_map": (
+        "a gsi_assess.models.lookup.FuelMap (engine speed [rad/s] × torque [N·m] → fuel rate [kg/s]) the model "
+        "looks its fuel rate up in; with map_file, the map's cells are checked for plausibility (MAP_* warnings), "
+        "which also needs map_torque_nm(net_torque_nm) and full_load (a FullLoadCurve on the map's torque basis, "
+        "or None for the vehicle's)."),
+    "map_file": (
+        "a str: the name of the file fuel_map was read from, as the dossier or the vehicle plugin gave it "
+        "(relative, never an absolute path); warnings about the map's cells name it."),
+}
 """Optional capabilities of a vehicle model, by attribute name → what it must be (documentation and
-conformance). A backend offers one by giving its model that attribute; the pipeline uses it where present."""
+conformance: :func:`gsi_assess.testing.check_plugin` checks every capability a model has). A backend
+offers one by giving its model that attribute; the pipeline asks for it through :func:`model_capability`
+and uses it where present."""
 
 
 def model_capability(model: Any, name: str) -> Any:
-    """The optional capability ``name`` of ``model`` (see :data:`MODEL_CAPABILITIES`), or None."""
+    """The optional capability ``name`` of ``model`` (one of :data:`MODEL_CAPABILITIES`), or None.
+
+    :raises KeyError: ``name`` is not a known capability (so every capability the code uses is documented).
+    """
+    if name not in MODEL_CAPABILITIES:
+        raise KeyError(f"{name!r} is not a model capability; known: {', '.join(MODEL_CAPABILITIES)}")
     return getattr(model, name, None)
 
 

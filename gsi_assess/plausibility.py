@@ -191,8 +191,11 @@ def map_checks(model, vehicle, *, source: str, field: str = "model.file") -> lis
 # ------------------------------------------------------------------ results
 def model_checks(model, vehicle) -> list[ResultWarning]:
     """The checks of the model's own data: a lookup map's cells (any model with a ``fuel_map`` read from a file)."""
-    if getattr(model, "fuel_map", None) is not None and getattr(model, "map_file", None):
-        return map_checks(model, vehicle, source=model.map_file)
+    from .contract import model_capability
+
+    source = model_capability(model, "map_file")
+    if model_capability(model, "fuel_map") is not None and source:
+        return map_checks(model, vehicle, source=source)
     return []
 
 

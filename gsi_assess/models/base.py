@@ -108,7 +108,9 @@ COLD_START_LIMITATION = ("may not be used to predict the absolute fuel consumpti
 
 def cold_start_model(model: Any) -> ColdStartModel | None:
     """The model's ``cold_start`` capability, or None when it simulates a warm engine only."""
-    return getattr(model, "cold_start", None)
+    from ..contract import model_capability
+
+    return model_capability(model, "cold_start")
 
 
 def road_to_engine(overall_ratio: float, wheel_radius_m: float, speed_m_s, force_n) -> tuple[np.ndarray, np.ndarray]:

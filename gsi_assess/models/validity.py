@@ -88,7 +88,9 @@ class UnknownDomain:
 
 def validity_domain(model: Any) -> ValidityDomain:
     """The model's ``validity_domain`` capability, or an :class:`UnknownDomain` saying that it declares none."""
-    domain = getattr(model, "validity_domain", None)
+    from ..contract import model_capability
+
+    domain = model_capability(model, "validity_domain")
     if domain is None:
         return UnknownDomain(f"the {getattr(model, 'backend', 'model')!r} model declares no validity domain")
     return domain

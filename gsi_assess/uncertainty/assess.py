@@ -241,7 +241,9 @@ def assess_uncertainty(plan, cycles: dict, artefacts: dict) -> tuple[Uncertainty
     settings = plan.loaded.dossier.uncertainty
     if not settings.enabled:
         return UncertaintySummary(status="off", reason="switched off in the dossier (uncertainty.enabled: false)"), None
-    calibration = getattr(plan.model, "calibration", None)
+    from ..contract import model_capability
+
+    calibration = model_capability(plan.model, "calibration")
     if not isinstance(calibration, Calibration):
         return UncertaintySummary(status="not_available", reason=_no_interval_reason(plan.model)), None
     model_uncertainty = ModelUncertainty(calibration, settings)
