@@ -664,8 +664,7 @@ def _world_registry(target: _Target, collected: dict[str, list[tuple[Kind, Any]]
         for module_name in BUILTIN_PLUGINS:
             if module_name in checked:
                 continue
-            module = importlib.import_module(module_name)
-            discovery.add(module_name, lambda m=module: m, Provider(module_name, BUILTIN_DISTRIBUTION, ""))
+            discovery.add_builtin(module_name)
         for ep in sorted(entry_points(group=PROJECT_NAME), key=lambda e: e.name):
             dist = getattr(ep, "dist", None)
             with contextlib.suppress(Exception):  # a broken one is skipped by discovery in its turn
@@ -679,6 +678,23 @@ def _world_registry(target: _Target, collected: dict[str, list[tuple[Kind, Any]]
                           Provider(name, BUILTIN_DISTRIBUTION if builtin else target.distribution or
                                    "plugin-under-check", "" if builtin else target.version))
         return discovery.finish()
+
+
+def _check_declared(report: ConformanceReport, name: str, specs: list[tuple[Kind, Any]]) -> None:
+    """A built-in module offers exactly what :mod:`gsi_assess.builtins` declares for it (the registry lists
+    built-in items from that table without importing them)."""
+    from . import builtins
+
+    if name not in builtins.MODULES:
+        return
+    declared = {(k, n) for k, names in builtins.offers(name).items() for n in names}
+    offered = {(k.key, spec.name) for k, spec in specs}
+    for kind_key, item in sorted(offered - declared):
+        report.add(f"plugin {name!r}", "hooks", f"it offers {kind(kind_key).label} {item!r}, which "
+                                                f"gsi_assess.builtins does not declare: add it there")
+    for kind_key, item in sorted(declared - offered):
+        report.add(f"plugin {name!r}", "hooks", f"gsi_assess.builtins declares {kind(kind_key).label} {item!r}, "
+                                                f"which it does not offer")
 
 
 def check_plugin(plugin: Any, *, examples: Mapping[str, Any] | None = None, dossiers: Iterable[str | Path] = (),
@@ -704,6 +720,8 @@ def check_plugin(plugin: Any, *, examples: Mapping[str, Any] | None = None, doss
         collected[name] = _collect(report, name, obj)
         items.extend((name, k, spec) for k, spec in collected[name])
     report.items = [_label(k, spec) for _, k, spec in items]
+    for name, specs in collected.items():
+        _check_declared(report, name, specs)
     for _, k, spec in items:
         _static(report, k, spec)
 

@@ -87,7 +87,7 @@ import numpy as np
 from pydantic import BaseModel, Field
 
 from gsi_assess import hookimpl
-from gsi_assess.contract import (CycleSpec, ProposedSchedule, SearchOutcome, SearchParams, SearchStrategySpec,
+from gsi_assess.contract import (CycleSpec, SearchOutcome, SearchParams, SearchStrategySpec,
                                  ShiftStrategySpec, VehicleSpec)
 from gsi_assess_berlingo.plugin import load_berlingo
 
@@ -113,8 +113,7 @@ class RandomResult(BaseModel):
 
 def random_search(setting, params, context):
     drawn = sorted(float(v) for v in np.random.default_rng().uniform(12.0, 70.0, 4))
-    return SearchOutcome(RandomResult(upshift_kmh=drawn),
-                         (ProposedSchedule("RND", "speed_thresholds", {"upshift_kmh": drawn}),))
+    return SearchOutcome(RandomResult(upshift_kmh=drawn))
 
 
 def load_van():
