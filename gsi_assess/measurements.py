@@ -378,6 +378,28 @@ def _phase_results(groups: Mapping[str, _Group], phase: str, *, baseline: str, f
     return results
 
 
+def check_measurements(section: MeasurementsSection, *, fuel: stats.FuelProperties, baseline: str,
+                       schedule_names: list[str]) -> None:
+    """Every check of :func:`assess_measurements` that needs no simulated result: entries name known
+    schedules, test ids are unique, each measured (start, phase) has the baseline measured too.
+
+    :raises UserError: naming the entry's field path.
+    """
+    _checked_groups(section, fuel=fuel, baseline=baseline, schedule_names=schedule_names)
+
+
+def _checked_groups(section: MeasurementsSection, *, fuel: stats.FuelProperties, baseline: str,
+                    schedule_names: list[str]) -> dict[GroupKey, _Group]:
+    _check_not_empty(section)
+    _check_baseline_known(baseline, schedule_names)
+    _check_schedules_known(section, schedule_names)
+    _check_unique_test_ids(section)
+    groups = _groups_from_tests(section, fuel)
+    _add_summaries(groups, section)
+    _check_baseline_measured(groups, baseline)
+    return groups
+
+
 def assess_measurements(section: MeasurementsSection | Mapping[str, Any], *, fuel: stats.FuelProperties,
                         baseline: str, schedule_names: list[str], phase_distance_km: dict[str, float],
                         confidence: float = 0.95, welch: bool = False) -> dict:
@@ -404,13 +426,7 @@ def assess_measurements(section: MeasurementsSection | Mapping[str, Any], *, fue
     """
     section = parse_measurements(section)
     _check_phase_distances(phase_distance_km)
-    _check_not_empty(section)
-    _check_baseline_known(baseline, schedule_names)
-    _check_schedules_known(section, schedule_names)
-    _check_unique_test_ids(section)
-    groups = _groups_from_tests(section, fuel)
-    _add_summaries(groups, section)
-    _check_baseline_measured(groups, baseline)
+    groups = _checked_groups(section, fuel=fuel, baseline=baseline, schedule_names=schedule_names)
 
     results: dict[str, dict[str, dict[str, dict[str, Any]]]] = {}
     for start in START_CONDITIONS:

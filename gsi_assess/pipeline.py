@@ -275,6 +275,7 @@ def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> P
 
     cycle_names = [cycle_key(c) for c in d.cycles]
     names = {s[0].name for s in plan.schedules}
+    known = [s[0].name for s in plan.schedules]  # the same, in dossier order, then the searches' proposals
     for i, selector in enumerate(d.search):
         where = f"search[{i}]"
         strategy = registry.entry("search_strategy", selector.strategy, field=f"{where}.strategy", file=file)
@@ -292,14 +293,17 @@ def _resolve(loaded: LoadedDossier, registry: Registry, progress: Reporter) -> P
                                 f"of a schedule", field=f"{where}.chosen_name" if "chosen_name" in
                                 type(sparams).model_fields else where, hint="pick another name, e.g. OPT")
             names.add(chosen)
+            known.append(chosen)
         plan.searches.append((strategy, sparams, where, cycle_name))
         plan.priced.append((where, sparams, cycle_names.index(cycle_name)))
 
     if d.measurements is not None:
-        from .measurements import parse_measurements
+        from .measurements import check_measurements, parse_measurements
 
         try:
             plan.measurements = parse_measurements(d.measurements)
+            # found by validate, not after the searches
+            check_measurements(plan.measurements, fuel=plan.vehicle.fuel, baseline=d.baseline, schedule_names=known)
         except UserError as exc:
             raise ctx.error(exc.message, field=exc.field or "measurements", hint=exc.hint) from None
         nedc_like = [cycle_key(c) for c, entry, _ in plan.cycles

@@ -172,3 +172,24 @@ def test_missing_trip_file_is_caught_by_validate(example_copy, capsys):
     assert main(["validate", str(example_copy)]) == 2
     err = capsys.readouterr().err
     assert "cycles[1].file" in err and "nope.csv" in err
+
+
+def test_a_measurement_of_a_schedule_nobody_defines_is_refused_by_validate(example_copy, capsys):
+    # Once only the run found it, after the searches; the names a search proposes (OPT) count as defined.
+    text = example_copy.read_text().replace("- {schedule: A,   start: hot, phase: total", "- {schedule: Q, start: hot, "
+                                            "phase: total", 1)
+    example_copy.write_text(text)
+    assert main(["validate", str(example_copy)]) == 2
+    err = capsys.readouterr().err
+    assert "measurements.summaries[1].schedule" in err and "'Q' is not defined" in err and "OPT" in err
+
+
+def test_measurements_without_the_baselines_are_refused_by_validate(example_copy, capsys):
+    import yaml
+
+    data = yaml.safe_load(example_copy.read_text())
+    del data["measurements"]["summaries"][0]  # the baseline's hot-start total
+    example_copy.write_text(yaml.safe_dump(data, sort_keys=False))
+    assert main(["validate", str(example_copy)]) == 2
+    err = capsys.readouterr().err
+    assert "measurements.summaries[0]" in err and "the baseline 'STD' has none" in err
