@@ -165,6 +165,7 @@ FIELD_CASES = [
     ("schedules[1].upshift_kmh[2]", NAN, "schedules[1].upshift_kmh[2]"),
     ("schedules[1].hysteresis_kmh", INF, "schedules[1].hysteresis_kmh"),
     ("search[0].step_rpm", True, "search[0].step_rpm"),
+    ("search[0].center_kmh[3]", -68.5, "search[0].center_kmh[3]"),
     ("search[0].chosen_name", "OPT\x1b[0m", "search[0].chosen_name"),
     ("search[1].min_dwell_s", NAN, "search[1].min_dwell_s"),
     ("schedules[1].name", "\x1b[2J\x1b[31mA", "control or formatting"),

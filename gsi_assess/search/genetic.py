@@ -9,7 +9,7 @@ Seeded from the dossier, so a rerun gives the same result.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import Field
@@ -34,7 +34,7 @@ class GeneticParams(SearchParams):
     seed: int = Field(1, ge=0, description="Random seed (results are reproducible for a given seed).")
     population: int = Field(60, ge=8, le=5000, description="Population size.")
     generations: int = Field(80, ge=1, le=10000, description="Number of generations.")
-    center_kmh: list[float] | None = Field(None, description="Centre of the search ranges [km/h] (default: the "
+    center_kmh: list[Annotated[float, Field(gt=0)]] | None = Field(None, description="Centre of the search ranges [km/h] (default: the "
                                                              "baseline's first observed upshift speeds).")
     above_rpm: float = Field(200.0, ge=0, description="Range above the centre [rpm].")
     below_rpm: float = Field(500.0, ge=0, description="Range below the centre [rpm].")

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import Field, model_validator
@@ -49,7 +49,7 @@ class GridParams(SearchParams):
 
     strategy: Literal["grid"] = "grid"
     cycle: str | None = Field(None, description="Cycle to search on (default: the dossier's first).")
-    center_kmh: list[float] | None = Field(None, description="Upshift speeds into gears 2…G the grid is centred "
+    center_kmh: list[Annotated[float, Field(gt=0)]] | None = Field(None, description="Upshift speeds into gears 2…G the grid is centred "
                                                              "on [km/h]; default: the baseline's first observed "
                                                              "upshift speeds.")
     step_rpm: float = Field(50.0, gt=0, description="Step of the upshift points in post-upshift engine speed "
