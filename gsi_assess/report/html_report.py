@@ -119,25 +119,66 @@ def figure_set(report) -> dict[str, dict[str, Markup]]:
     return out
 
 
+_FIGURES = ("html_report", "figures")
+_CALIBRATION_FIGURES = ("html_report", "calibration_figures")
+_UNCERTAINTY_FIGURES = ("html_report", "uncertainty_figures")
+"""Keys of the run cache (``report.cache``) under which the writers share the figures."""
+
+
 def _calibration_figures(report) -> dict:
     """The calibration figures (study Figures 2–4), drawn once per run; empty for uncalibrated models."""
     def draw():
-        from . import calibration_figures
-
         with report.progress.step("calibration figures"):
-            return calibration_figures.figure_set(report.model, report.vehicle)
+            return _draw_calibration_figures(report)
 
-    return report.cache.get(("html_report", "calibration_figures"), draw)
+    return report.cache.get(_CALIBRATION_FIGURES, draw)
+
+
+def _draw_calibration_figures(report) -> dict:
+    from . import calibration_figures
+
+    return calibration_figures.figure_set(report.model, report.vehicle)
 
 
 def _uncertainty_figures(report) -> dict:
     """The figures of the uncertainty and driver-response sections, drawn once per run."""
-    def draw():
-        from . import uncertainty_figures
+    return report.cache.get(_UNCERTAINTY_FIGURES, lambda: _draw_uncertainty_figures(report))
 
-        return uncertainty_figures.figure_set(report.result)
 
-    return report.cache.get(("html_report", "uncertainty_figures"), draw)
+def _draw_uncertainty_figures(report) -> dict:
+    from . import uncertainty_figures
+
+    return uncertainty_figures.figure_set(report.result)
+
+
+def draw_figures(report) -> None:
+    """Draw every figure of the run not drawn yet, on two cores where there are two.
+
+    A helper process (:class:`~gsi_assess.report.background.Background`) draws the calibration and
+    uncertainty figures while this one draws the cycles' figures: the same SVG text either way,
+    cached for every writer of the run.
+    """
+    from .background import Background
+
+    cache = report.cache
+    if _FIGURES in cache:
+        return
+    wanted = [(key, draw) for key, draw in ((_CALIBRATION_FIGURES, _draw_calibration_figures),
+                                            (_UNCERTAINTY_FIGURES, _draw_uncertainty_figures))
+              if key not in cache]
+    import matplotlib.figure  # noqa: F401 - imported once, before the fork, for both processes
+
+    helper = Background(lambda: [draw(report) for _, draw in wanted])
+    if not helper.forked:
+        _figures(report)
+        return
+    try:
+        _figures(report)
+    except BaseException:
+        helper.close()
+        raise
+    for (key, _), value in zip(wanted, helper.result()):
+        cache.get(key, lambda value=value: value)
 
 
 def cross_cycle_names(result: AssessmentResult) -> list[str]:
@@ -157,7 +198,7 @@ def _figures(report) -> dict:
         with report.progress.step("figures"):
             return figure_set(report)
 
-    return report.cache.get(("html_report", "figures"), draw)
+    return report.cache.get(_FIGURES, draw)
 
 
 def reproduce_command(report) -> str:
@@ -168,6 +209,7 @@ def render_html(report, *, for_pdf: bool = False, manifest: dict | None = None, 
     """The report as HTML text; ``report`` is a :class:`~gsi_assess.contract.ReportInput`."""
     result = report.result
     template = environment().get_template("report.html.j2")
+    draw_figures(report)
     css = (data_dir("templates") / "report.css").read_text(encoding="utf-8")
     return template.render(
         r=result,

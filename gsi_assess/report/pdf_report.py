@@ -61,12 +61,23 @@ def attachments_for(report) -> list[tuple[str, bytes, str]]:
 def render_and_sign(html: str, attachments, signer, signing, *, fixed_time, location: str | None,
                     progress=None) -> bytes:
     """Render ``html`` with its attachments and sign it (the same path for dossier and fleet reports)."""
+    import weasyprint  # noqa: F401 - imported once, before the fork, for both processes
+
     from ..progress import SILENT
-    from ..signing.pdf import render_pdf, sign_pdf
+    from ..signing.pdf import prepare_signing, render_pdf, sign_pdf
+    from .background import Background
 
     progress = progress or SILENT
     with progress.step("render PDF"):
-        pdf = render_pdf(html, base_url=".", attachments=attachments, fixed_time=fixed_time)
+        # The PDF is rendered by a helper process while this one loads the signing code.
+        rendering = Background(lambda: render_pdf(html, base_url=".", attachments=attachments,
+                                                  fixed_time=fixed_time))
+        try:
+            prepare_signing()
+        except BaseException:
+            rendering.close()
+            raise
+        pdf = rendering.result()
     with progress.step("sign PDF"):
         return sign_pdf(pdf, signer, reason=signing.reason, location=signing.location or location or None,
                         signing_time=dt.datetime.now(dt.timezone.utc).replace(microsecond=0))

@@ -42,6 +42,7 @@ __all__ = [
     "DEFAULT_SIGNATURE_BOX",
     "DEFAULT_STAMP_TEXT",
     "PdfRenderError",
+    "prepare_signing",
     "render_pdf",
     "sign_pdf",
 ]
@@ -336,6 +337,18 @@ def _pin_modification_time(writer, when: dt.datetime) -> None:
     except TypeError:  # pyHanko internals changed: the date stays 'now'
         return
     meta.last_modified = when
+
+
+def prepare_signing() -> None:
+    """Import what :func:`sign_pdf` and its self-check use (pyHanko), so that it can be done while a PDF renders."""
+    from ._pyhanko import import_pyhanko
+
+    import_pyhanko()
+    from pyhanko import stamp  # noqa: F401
+    from pyhanko.pdf_utils import incremental_writer, layout  # noqa: F401
+    from pyhanko.sign import fields, signers  # noqa: F401
+
+    from . import verify  # noqa: F401
 
 
 def sign_pdf(
