@@ -9,7 +9,9 @@ Prints one JSON line per run::
 (``--split``): the time of each step *exclusive* of the steps nested in it, so the steps add up
 to the run (``other`` is what no step covers). ``import:X`` is the first import of package X
 wherever it happens; ``pdf_layout`` and ``pdf_write`` are WeasyPrint's ``render()`` and
-``write_pdf()``; ``pdf_sign`` is pyHanko's signature with its stamp.
+``write_pdf()``; ``pdf_sign`` is pyHanko's signature with its stamp. The instrumented run does all
+its work in one process (the report's helper processes, :mod:`gsi_assess.report.background`, are
+not forked there, so that every step is timed where it runs); the measured run forks them as usual.
 
 Usage: python benchmarks/bench_example.py [--dossier PATH] [--repeat N] [--no-split]
 Needs the example plugin (gsi-assess-berlingo) installed.
@@ -184,6 +186,13 @@ def split(dossier: Path, outdir: Path) -> dict:
     run = timers.wrap("gsi_assess_import", lambda: __import__("gsi_assess.pipeline"))
     run()
     from gsi_assess import pipeline
+
+    try:  # every step in this process (versions without helper processes have nothing to turn off)
+        from gsi_assess.report import background
+
+        background.second_core_free = lambda: False
+    except ImportError:
+        pass
 
     instrument(timers)
     outcome = timers.wrap("run", pipeline.run_assessment)(dossier, outdir=outdir, **signing_settings())

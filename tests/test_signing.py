@@ -521,3 +521,10 @@ def test_sign_pdf_self_check_refuses_inconsistent_manifest(signer, tmp_path, mon
     pdf = _render_with_wrong_manifest(monkeypatch, tmp_path)
     with pytest.raises(RuntimeError, match="SHA-256 differs"):
         _sign(pdf, signer)
+
+
+def test_a_signature_block_rendered_ahead_gives_the_same_signed_bytes(unsigned_pdf, signer, signed_pdf):
+    from gsi_assess.signing.pdf import render_stamp
+
+    stamp = render_stamp(signer, reason="Type-approval report (test)", location="Ispra, IT", signing_time=FIXED)
+    assert _sign(unsigned_pdf, signer, rendered_stamp=stamp) == signed_pdf

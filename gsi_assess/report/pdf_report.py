@@ -60,27 +60,38 @@ def attachments_for(report) -> list[tuple[str, bytes, str]]:
 
 def render_and_sign(html: str, attachments, signer, signing, *, fixed_time, location: str | None,
                     progress=None) -> bytes:
-    """Render ``html`` with its attachments and sign it (the same path for dossier and fleet reports)."""
-    import weasyprint  # noqa: F401 - imported once, before the fork, for both processes
+    """Render ``html`` with its attachments and sign it (the same path for dossier and fleet reports).
 
+    A helper process (:class:`~gsi_assess.report.background.Background`) renders the report and the
+    signature block with WeasyPrint while this one loads pyHanko, the signing code.
+    """
     from ..progress import SILENT
-    from ..signing.pdf import prepare_signing, render_pdf, sign_pdf
+    from ..signing.pdf import prepare_signing, render_pdf, render_stamp, sign_pdf
     from .background import Background
 
     progress = progress or SILENT
+    when = dt.datetime.now(dt.timezone.utc).replace(microsecond=0)
+    location = signing.location or location or None
+
+    def render() -> tuple[bytes, bytes | None]:
+        pdf = render_pdf(html, base_url=".", attachments=attachments, fixed_time=fixed_time)
+        try:
+            stamp = render_stamp(signer, reason=signing.reason, location=location, signing_time=when)
+        except Exception:  # noqa: BLE001 - sign_pdf renders the block itself and says what is wrong with it
+            stamp = None
+        return pdf, stamp
+
     with progress.step("render PDF"):
-        # The PDF is rendered by a helper process while this one loads the signing code.
-        rendering = Background(lambda: render_pdf(html, base_url=".", attachments=attachments,
-                                                  fixed_time=fixed_time))
+        rendering = Background(render)
         try:
             prepare_signing()
         except BaseException:
             rendering.close()
             raise
-        pdf = rendering.result()
+        pdf, stamp = rendering.result()
     with progress.step("sign PDF"):
-        return sign_pdf(pdf, signer, reason=signing.reason, location=signing.location or location or None,
-                        signing_time=dt.datetime.now(dt.timezone.utc).replace(microsecond=0))
+        return sign_pdf(pdf, signer, reason=signing.reason, location=location, signing_time=when,
+                        rendered_stamp=stamp)
 
 
 def write_pdf(report, staging: Path) -> list[str]:

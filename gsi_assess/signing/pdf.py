@@ -44,6 +44,7 @@ __all__ = [
     "PdfRenderError",
     "prepare_signing",
     "render_pdf",
+    "render_stamp",
     "sign_pdf",
 ]
 
@@ -351,6 +352,50 @@ def prepare_signing() -> None:
     from . import verify  # noqa: F401
 
 
+def _stamp(signer: "ReportSigner", when: dt.datetime, reason: str, location: str | None,
+           box: tuple[float, float, float, float], stamp_text: str) -> bytes:
+    values = {
+        "signer": signer.common_name,
+        "subject": signer.subject,
+        "issuer": signer.issuer,
+        "ts": when.strftime("%Y-%m-%d %H:%M:%S UTC"),
+        "reason": reason or "",
+        "location": location or "",
+        "fingerprint": signer.fingerprint_sha256,
+    }
+    try:
+        text = stamp_text % values
+    except KeyError as exc:
+        raise UserError(f"unknown placeholder %({exc.args[0]})s in the signature stamp text",
+                        hint="known: " + ", ".join(sorted(values))) from None
+    except (TypeError, ValueError) as exc:
+        raise UserError(f"bad signature stamp text: {exc}",
+                        hint="write a literal % as %%") from None
+    x1, y1, x2, y2 = box
+    return _render_stamp(text, x2 - x1, y2 - y1, signer.is_test, when)
+
+
+def render_stamp(
+    signer: "ReportSigner",
+    *,
+    reason: str,
+    location: str | None,
+    signing_time: dt.datetime,
+    visible_box: tuple[int, float, float, float, float] | None = None,
+    stamp_text: str = DEFAULT_STAMP_TEXT,
+) -> bytes:
+    """The visible signature block :func:`sign_pdf` draws for these arguments, as a one-page PDF.
+
+    Rendered ahead (for example while the report itself renders) and passed to :func:`sign_pdf` as
+    ``rendered_stamp``, it gives the same signed bytes as letting :func:`sign_pdf` render it.
+
+    :raises UserError: an unknown placeholder in ``stamp_text``, or text too long for the box.
+    """
+    when = _utc_seconds(signing_time, "signing_time")
+    _, x1, y1, x2, y2 = visible_box if visible_box is not None else DEFAULT_SIGNATURE_BOX
+    return _stamp(signer, when, reason, location, (x1, y1, x2, y2), stamp_text)
+
+
 def sign_pdf(
     pdf: bytes,
     signer: "ReportSigner",
@@ -363,6 +408,7 @@ def sign_pdf(
     stamp_text: str = DEFAULT_STAMP_TEXT,
     contact_info: str | None = None,
     self_check: bool = True,
+    rendered_stamp: bytes | None = None,
 ) -> bytes:
     """Sign ``pdf`` with one PAdES baseline B-B signature and a visible signature block.
 
@@ -379,6 +425,8 @@ def sign_pdf(
     :param stamp_text: text of the block, see :data:`DEFAULT_STAMP_TEXT`.
     :param self_check: verify the result (integrity, coverage, manifest) before
         returning it, and raise ``RuntimeError`` if that fails.
+    :param rendered_stamp: the signature block rendered ahead by :func:`render_stamp` with the
+        same signer, time, reason, location, box and text; None renders it here.
     :returns: the signed PDF.
     :raises UserError: certificate not valid at ``signing_time``, a box outside
         the page or too small for the text, an unknown stamp placeholder.
@@ -418,24 +466,8 @@ def sign_pdf(
         raise UserError(f"signature box {(x1, y1, x2, y2)} lies outside page {page} "
                         f"({mx1:g} {my1:g} {mx2:g} {my2:g})")
 
-    values = {
-        "signer": signer.common_name,
-        "subject": signer.subject,
-        "issuer": signer.issuer,
-        "ts": when.strftime("%Y-%m-%d %H:%M:%S UTC"),
-        "reason": reason or "",
-        "location": location or "",
-        "fingerprint": signer.fingerprint_sha256,
-    }
-    try:
-        text = stamp_text % values
-    except KeyError as exc:
-        raise UserError(f"unknown placeholder %({exc.args[0]})s in the signature stamp text",
-                        hint="known: " + ", ".join(sorted(values))) from None
-    except (TypeError, ValueError) as exc:
-        raise UserError(f"bad signature stamp text: {exc}",
-                        hint="write a literal % as %%") from None
-    stamp_pdf = _render_stamp(text, x2 - x1, y2 - y1, signer.is_test, when)
+    stamp_pdf = rendered_stamp if rendered_stamp is not None else _stamp(
+        signer, when, reason, location, (x1, y1, x2, y2), stamp_text)
 
     style = stamp.StaticStampStyle(
         background=_stamp_appearance(stamp_pdf),
