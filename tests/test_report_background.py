@@ -78,3 +78,26 @@ def test_the_figures_a_helper_draws_are_the_ones_drawn_here(example_outcome, mon
     for key, draw in zip(keys, (html_report._figures, html_report._calibration_figures,
                                 html_report._uncertainty_figures)):
         assert with_helper.cache.get(key, None) == draw(alone)
+
+
+@needs_fork
+def test_a_helper_warms_up_while_its_input_is_prepared_then_computes_from_it(tmp_path):
+    mark = tmp_path / "warm"
+    helper = Background(lambda data: (os.getpid(), mark.exists(), data * 2), takes_input=True,
+                        warm_up=lambda: mark.write_text("imported"), fork=True)
+    helper.send(21)
+    pid, warmed, value = helper.result()
+    assert (pid != os.getpid(), warmed, value) == (True, True, 42)
+
+
+def test_without_a_helper_the_input_is_computed_from_here():
+    helper = Background(lambda data: (os.getpid(), data), takes_input=True, fork=False)
+    helper.send("html")
+    assert helper.result() == (os.getpid(), "html")
+
+
+@needs_fork
+def test_an_input_that_cannot_be_sent_is_computed_from_here():
+    helper = Background(lambda data: (os.getpid(), data()), takes_input=True, fork=True)
+    helper.send(lambda: "here")  # a lambda: no pickle
+    assert helper.result() == (os.getpid(), "here")

@@ -528,3 +528,14 @@ def test_a_signature_block_rendered_ahead_gives_the_same_signed_bytes(unsigned_p
 
     stamp = render_stamp(signer, reason="Type-approval report (test)", location="Ispra, IT", signing_time=FIXED)
     assert _sign(unsigned_pdf, signer, rendered_stamp=stamp) == signed_pdf
+
+
+def test_rendered_streams_are_deflated_at_the_chosen_level(unsigned_pdf):
+    import zlib
+
+    import pydyf
+
+    name, data, _ = max(ATTACHMENTS, key=lambda item: len(item[1]))
+    deflate = zlib.compressobj(pdf_mod.DEFLATE_LEVEL)
+    assert deflate.compress(data) + deflate.flush() in unsigned_pdf, name
+    assert pydyf.zlib is zlib  # pydyf's own module again once the PDF is written

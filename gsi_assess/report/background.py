@@ -44,21 +44,31 @@ def second_core_free() -> bool:
 class Background(Generic[T]):
     """``compute()`` started in a forked child (where :func:`second_core_free`); :meth:`result` gives its value.
 
+    With ``takes_input=True`` the child first runs ``warm_up()`` (imports, say) while this process
+    prepares the input, then waits for it: ``compute(input)`` once :meth:`send` has given it (pickled
+    through a pipe).
+
     Call :meth:`result` (or :meth:`close`) exactly once; both reap the child.
     """
 
-    def __init__(self, compute: Callable[[], T], *, fork: bool | None = None) -> None:
+    def __init__(self, compute: Callable[..., T], *, fork: bool | None = None, takes_input: bool = False,
+                 warm_up: Callable[[], object] | None = None) -> None:
         self._compute = compute
+        self._takes_input = takes_input
+        self._input: object = None
         self._pid: int | None = None
         self._fd: int | None = None
+        self._send_fd: int | None = None
         if not (second_core_free() if fork is None else fork):
             return
         read, write = os.pipe()
+        task_read, task_write = os.pipe() if takes_input else (None, None)
         try:
             pid = os.fork()
         except OSError:
-            os.close(read)
-            os.close(write)
+            for fd in (read, write, task_read, task_write):
+                if fd is not None:
+                    os.close(fd)
             return
         if pid == 0:  # the child: compute, send, leave without running any of the parent's exit code
             global _in_child
@@ -66,7 +76,15 @@ class Background(Generic[T]):
             os.close(read)
             status = 1
             try:
-                data = pickle.dumps(compute(), protocol=pickle.HIGHEST_PROTOCOL)
+                if takes_input:
+                    os.close(task_write)
+                    if warm_up is not None:
+                        warm_up()
+                    with os.fdopen(task_read, "rb") as pipe:
+                        value = compute(pickle.load(pipe))
+                else:
+                    value = compute()
+                data = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
                 with os.fdopen(write, "wb") as pipe:
                     pipe.write(data)
                 status = 0
@@ -75,15 +93,32 @@ class Background(Generic[T]):
             finally:
                 os._exit(status)
         os.close(write)
-        self._pid, self._fd = pid, read
+        if takes_input:
+            os.close(task_read)
+        self._pid, self._fd, self._send_fd = pid, read, task_write
 
     @property
     def forked(self) -> bool:
         """Whether a child is computing the value."""
         return self._pid is not None
 
+    def send(self, value: object) -> None:
+        """Give the child (``takes_input=True``) its input; it is kept here too, in case the child fails."""
+        self._input = value
+        if self._send_fd is None:
+            return
+        fd, self._send_fd = self._send_fd, None
+        try:
+            with os.fdopen(fd, "wb") as pipe:
+                pickle.dump(value, pipe, protocol=pickle.HIGHEST_PROTOCOL)
+        except (OSError, pickle.PicklingError, TypeError, AttributeError):
+            pass  # the child gets no input and leaves: result() computes the value here
+
     def result(self) -> T:
         """The child's value; computed here if there is no child or it sent nothing usable."""
+        if self._send_fd is not None:  # no input was sent: the child must not wait for one
+            os.close(self._send_fd)
+            self._send_fd = None
         if self._pid is not None:
             with os.fdopen(self._fd, "rb") as pipe:
                 data = pipe.read()
@@ -94,10 +129,13 @@ class Background(Generic[T]):
                     return pickle.loads(data)
                 except Exception:  # noqa: BLE001 - a truncated or foreign payload: compute it here
                     pass
-        return self._compute()
+        return self._compute(self._input) if self._takes_input else self._compute()
 
     def close(self) -> None:
         """Stop and reap the child if its value is no longer wanted."""
+        if self._send_fd is not None:
+            os.close(self._send_fd)
+            self._send_fd = None
         if self._pid is None:
             return
         try:

@@ -58,40 +58,65 @@ def attachments_for(report) -> list[tuple[str, bytes, str]]:
     return items
 
 
-def render_and_sign(html: str, attachments, signer, signing, *, fixed_time, location: str | None,
-                    progress=None) -> bytes:
-    """Render ``html`` with its attachments and sign it (the same path for dossier and fleet reports).
-
-    A helper process (:class:`~gsi_assess.report.background.Background`) renders the report and the
-    signature block with WeasyPrint while this one loads pyHanko, the signing code.
+class SignedRendering:
+    """A signed report begun ahead: a helper process (:class:`~gsi_assess.report.background.Background`)
+    imports WeasyPrint while this one builds the report's HTML and attachments, then renders the
+    report and its signature block while this one loads pyHanko, the signing code; :meth:`finish`
+    signs what it rendered. Without a helper the same happens here, one step after the other.
     """
-    from ..progress import SILENT
-    from ..signing.pdf import prepare_signing, render_pdf, render_stamp, sign_pdf
-    from .background import Background
 
-    progress = progress or SILENT
-    when = dt.datetime.now(dt.timezone.utc).replace(microsecond=0)
-    location = signing.location or location or None
+    def __init__(self, signer, signing, *, fixed_time, location: str | None) -> None:
+        from .background import Background
 
-    def render() -> tuple[bytes, bytes | None]:
-        pdf = render_pdf(html, base_url=".", attachments=attachments, fixed_time=fixed_time)
+        self.signer, self.signing, self.fixed_time = signer, signing, fixed_time
+        self.location = signing.location or location or None
+        self.when = dt.datetime.now(dt.timezone.utc).replace(microsecond=0)
+        self._job = Background(self._render, takes_input=True, warm_up=_import_weasyprint)
+
+    def _render(self, job) -> tuple[bytes, bytes | None]:
+        from ..signing.pdf import render_pdf, render_stamp
+
+        html, attachments = job
+        pdf = render_pdf(html, base_url=".", attachments=attachments, fixed_time=self.fixed_time)
         try:
-            stamp = render_stamp(signer, reason=signing.reason, location=location, signing_time=when)
+            stamp = render_stamp(self.signer, reason=self.signing.reason, location=self.location,
+                                 signing_time=self.when)
         except Exception:  # noqa: BLE001 - sign_pdf renders the block itself and says what is wrong with it
             stamp = None
         return pdf, stamp
 
-    with progress.step("render PDF"):
-        rendering = Background(render)
-        try:
-            prepare_signing()
-        except BaseException:
-            rendering.close()
-            raise
-        pdf, stamp = rendering.result()
-    with progress.step("sign PDF"):
-        return sign_pdf(pdf, signer, reason=signing.reason, location=location, signing_time=when,
-                        rendered_stamp=stamp)
+    def finish(self, html: str, attachments, progress=None) -> bytes:
+        """The signed PDF of ``html`` with ``attachments``."""
+        from ..progress import SILENT
+        from ..signing.pdf import prepare_signing, sign_pdf
+
+        progress = progress or SILENT
+        with progress.step("render PDF"):
+            self._job.send((html, attachments))
+            try:
+                prepare_signing()
+            except BaseException:
+                self.close()
+                raise
+            pdf, stamp = self._job.result()
+        with progress.step("sign PDF"):
+            return sign_pdf(pdf, self.signer, reason=self.signing.reason, location=self.location,
+                            signing_time=self.when, rendered_stamp=stamp)
+
+    def close(self) -> None:
+        """Stop the helper (the report is not wanted after all)."""
+        self._job.close()
+
+
+def _import_weasyprint() -> None:
+    import weasyprint  # noqa: F401
+
+
+def render_and_sign(html: str, attachments, signer, signing, *, fixed_time, location: str | None,
+                    progress=None) -> bytes:
+    """Render ``html`` with its attachments and sign it (the same path for dossier and fleet reports)."""
+    return SignedRendering(signer, signing, fixed_time=fixed_time, location=location).finish(
+        html, attachments, progress)
 
 
 def write_pdf(report, staging: Path) -> list[str]:
@@ -105,11 +130,13 @@ def write_pdf(report, staging: Path) -> list[str]:
         raise report.error("the pdf writer signs its report, but no signing key is configured",
                            field="outputs.writers",
                            hint="the authority gives its key with --settings FILE or a TEST key with --test-pki DIR")
-    attachments = attachments_for(report)
-    manifest = build_manifest(attachments)
-    html = render_html(report, for_pdf=True, manifest=manifest, signer=signer)
     report_day = dt.datetime.combine(d.assessment.report_date, dt.time(12, 0), tzinfo=dt.timezone.utc)
-    signed = render_and_sign(html, attachments, signer, signing, fixed_time=report_day,
-                             location=d.assessment.place, progress=report.progress)
-    (staging / REPORT_FILE).write_bytes(signed)
+    rendering = SignedRendering(signer, signing, fixed_time=report_day, location=d.assessment.place)
+    try:
+        attachments = attachments_for(report)
+        html = render_html(report, for_pdf=True, manifest=build_manifest(attachments), signer=signer)
+    except BaseException:
+        rendering.close()
+        raise
+    (staging / REPORT_FILE).write_bytes(rendering.finish(html, attachments, report.progress))
     return [REPORT_FILE]

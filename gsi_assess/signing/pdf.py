@@ -26,6 +26,7 @@ import hashlib
 import html as html_lib
 import io
 import logging
+import zlib
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from typing import TYPE_CHECKING
@@ -143,6 +144,39 @@ def _font_timestamps(when: dt.datetime) -> Iterator[None]:
             os.environ["SOURCE_DATE_EPOCH"] = previous
 
 
+DEFLATE_LEVEL = 6
+"""zlib level of the PDF's streams (page content, fonts, images, attachments). WeasyPrint's PDF writer,
+pydyf, deflates every stream at level 9; on the example report level 6 takes half the time (0.19 s
+instead of 0.37 s for its 2 MB of attachments) for a file 0.6 % larger."""
+
+
+class _Deflate:
+    """The ``zlib`` module as pydyf sees it, with every ``compressobj`` at :data:`DEFLATE_LEVEL`."""
+
+    def __getattr__(self, name):
+        return getattr(zlib, name)
+
+    @staticmethod
+    def compressobj(level: int = -1, *args, **kwargs):
+        return zlib.compressobj(DEFLATE_LEVEL, *args, **kwargs)
+
+
+@contextmanager
+def _deflate_level() -> Iterator[None]:
+    """Deflate the PDF's streams at :data:`DEFLATE_LEVEL` (pydyf has no setting for it). Where pydyf no
+    longer holds ``zlib`` as a module attribute, its own level stays."""
+    import pydyf
+
+    if getattr(pydyf, "zlib", None) is not zlib:
+        yield
+        return
+    pydyf.zlib = _Deflate()
+    try:
+        yield
+    finally:
+        pydyf.zlib = zlib
+
+
 def _url_fetcher():
     """Offline fetcher: file: and data: URLs only, any failure stops rendering."""
     try:
@@ -201,7 +235,8 @@ def render_pdf(
         document.metadata.created = _w3c(when)
         document.metadata.modified = _w3c(when)
         # pdf_identifier=True: a trailer /ID derived from the content (stable, and kept by signing)
-        pdf = document.write_pdf(attachments=pdf_attachments, pdf_identifier=True)
+        with _deflate_level():
+            pdf = document.write_pdf(attachments=pdf_attachments, pdf_identifier=True)
     return pdf
 
 
