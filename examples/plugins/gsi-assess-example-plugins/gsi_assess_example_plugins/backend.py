@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import ConfigDict, Field
 
 from gsi_assess import ModelBackendSpec, Vehicle, hookimpl
 from gsi_assess.params import ParamsModel
@@ -38,7 +38,12 @@ RAD_S_PER_RPM = 2.0 * math.pi / 60.0
 class WillansParams(ParamsModel):
     """A Willans-line engine: fuel power linear in indicated power (brake + friction) plus accessories."""
 
-    backend: Literal["willans"] = "willans"
+    model_config = ConfigDict(json_schema_extra={"examples": [{
+        "backend": "willans", "displacement_l": 1.896, "indicated_efficiency": 0.44, "fmep_bar": 0.9,
+        "fmep_bar_per_1000rpm": 0.2, "accessory_power_W": 500, "driveline_efficiency": 0.92,
+        "lower_heating_value_MJ_kg": 42.937}]})
+
+    backend: Literal["willans"] = Field("willans", description="The vehicle-model backend (this one).")
     displacement_l: float = Field(gt=0, description="Swept volume of the engine [l].")
     indicated_efficiency: float = Field(gt=0, lt=1, description="Indicated efficiency η_i [-]: indicated power / "
                                                                 "fuel power (the Willans slope; 0.40-0.46 for a "

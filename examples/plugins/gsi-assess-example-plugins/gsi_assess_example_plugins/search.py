@@ -25,7 +25,7 @@ import math
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, ConfigDict, Field
 
 from gsi_assess import ProposedSchedule, SearchOutcome, SearchParams, SearchSetting, SearchStrategySpec, hookimpl
 from gsi_assess.params import Name
@@ -45,7 +45,9 @@ BLOCK = 256
 class RandomSearchParams(SearchParams):
     """Seeded random search over the upshift speeds of a speed-threshold schedule."""
 
-    strategy: Literal["random_thresholds"] = "random_thresholds"
+    model_config = ConfigDict(json_schema_extra={"examples": [{"strategy": "random_thresholds", "seed": 7}]})
+
+    strategy: Literal["random_thresholds"] = Field("random_thresholds", description="The search strategy (this one).")
     seed: int = Field(description="Seed of the random generator: the same seed draws the same schedules.")
     samples: int = Field(200, ge=1, le=100_000, description="Schedules drawn and simulated.")
     max_upshift_rpm: float = Field(3000.0, gt=0, description="Highest engine speed an upshift is drawn at, in "

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import ConfigDict, Field
 
 from gsi_assess import GearSequence, ShiftStrategySpec, hookimpl
 from gsi_assess.params import Name, ParamsModel
@@ -35,8 +35,11 @@ RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 class RpmBandParams(ParamsModel):
     """Upshift at an engine speed, downshift below another (or when the gear runs out of torque)."""
 
-    name: Name
-    strategy: Literal["rpm_band"] = "rpm_band"
+    model_config = ConfigDict(json_schema_extra={"examples": [{"name": "RPM", "strategy": "rpm_band",
+                                                               "upshift_rpm": 1600, "downshift_rpm": 1100}]})
+
+    name: Name = Field(description="Schedule name used in results, e.g. RPM.")
+    strategy: Literal["rpm_band"] = Field("rpm_band", description="The shift strategy (this one).")
     upshift_rpm: float = Field(gt=0, description="Engine speed at or above which the next gear is engaged [rpm].")
     downshift_rpm: float = Field(gt=0, description="Engine speed below which the gear below is engaged [rpm]; "
                                                    "also the lowest speed an upshift may land at.")
