@@ -7,8 +7,10 @@ The public API is what ``__all__`` lists:
   DataFrames;
 * writing plugins: the ``hookimpl`` marker and the plugin contract (:mod:`gsi_assess.contract`: the
   spec of each kind and what it receives and returns), the types plugins build or receive
-  (``DriveCycle``, ``Phase``, ``GearSequence``, ``RunContext``, ...) and package resources
-  (:func:`plugin_resource`).
+  (``DriveCycle``, ``Phase``, ``GearSequence``, ``RunContext``, ``ParamsModel``, ...), package resources
+  (:func:`plugin_resource`) and the kernel functions a strategy computes with (:func:`evaluate`
+  simulates many gear sequences at once, :func:`threshold_gears` and :func:`declutch_points` build
+  them); ``docs/plugins.md`` is the guide.
 
 Everything else may move between versions. Names are imported on first use, so ``import gsi_assess``
 stays cheap.
@@ -47,6 +49,9 @@ _EXPORTS = {
     "VehicleModel": "models.base", "Vehicle": "vehicle", "RunContext": "context",
     "SearchSetting": "search.common", "UserError": "errors",
     "PluginResource": "resources", "plugin_resource": "resources",
+    "ParamsModel": "params", "WorkItem": "workload", "AdviceSituation": "driver.situation",
+    # what plugins compute with
+    "evaluate": "simulate", "threshold_gears": "shifting", "declutch_points": "shifting",
     # results
     "AssessmentResult": "results",
 }
@@ -60,6 +65,7 @@ __all__ = [
     "InputSource", "CycleData", "SearchReport", "SpecError", "KINDS", "DriverModelSpec", "DriverModel",
     "DriveCycle", "Phase", "GearSequence", "NotApplicable", "VehicleModel", "Vehicle", "RunContext",
     "SearchSetting", "UserError", "PluginResource", "plugin_resource",
+    "ParamsModel", "WorkItem", "AdviceSituation", "evaluate", "threshold_gears", "declutch_points",
     "AssessmentResult",
 ]
 
@@ -96,10 +102,14 @@ if TYPE_CHECKING:
         VehicleSpec,
     )
     from .cycle import DriveCycle, Phase
+    from .driver.situation import AdviceSituation
     from .errors import UserError
     from .models.base import VehicleModel
+    from .params import ParamsModel
     from .resources import PluginResource, plugin_resource
     from .results import AssessmentResult
     from .search.common import SearchSetting
-    from .shifting import GearSequence, NotApplicable
+    from .shifting import GearSequence, NotApplicable, declutch_points, threshold_gears
+    from .simulate import evaluate
     from .vehicle import Vehicle
+    from .workload import WorkItem

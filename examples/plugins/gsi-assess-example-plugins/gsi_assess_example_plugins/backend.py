@@ -26,8 +26,7 @@ from typing import Literal
 import numpy as np
 from pydantic import ConfigDict, Field
 
-from gsi_assess import ModelBackendSpec, Vehicle, hookimpl
-from gsi_assess.params import ParamsModel
+from gsi_assess import ModelBackendSpec, ParamsModel, Vehicle, hookimpl
 
 PA_PER_BAR = 1e5
 M3_PER_L = 1e-3

@@ -24,8 +24,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
-from gsi_assess import DriverModelSpec, hookimpl
-from gsi_assess.params import ParamsModel
+from gsi_assess import AdviceSituation, DriverModelSpec, ParamsModel, hookimpl
 
 NOT_FOLLOWED = np.iinfo(np.int64).max // 4
 """Switch interval of an advice not followed: past the end of any cycle."""
@@ -48,7 +47,7 @@ class GlanceParams(ParamsModel):
 class GlanceModel:
     params: GlanceParams
 
-    def switches(self, situation, rng: np.random.Generator, drivers: int) -> np.ndarray:
+    def switches(self, situation: AdviceSituation, rng: np.random.Generator, drivers: int) -> np.ndarray:
         """Interval from which each driver follows each advice segment (drivers, segments)."""
         if situation.segments == 0:
             return np.zeros((drivers, 0), dtype=np.int64)
@@ -65,7 +64,7 @@ class GlanceModel:
         segment_starts = np.flatnonzero(np.r_[True, situation.event_segment[1:] != situation.event_segment[:-1]])
         return np.minimum.reduceat(candidate, segment_starts, axis=1)
 
-    def follow(self, situation, rng: np.random.Generator, drivers: int) -> np.ndarray:
+    def follow(self, situation: AdviceSituation, rng: np.random.Generator, drivers: int) -> np.ndarray:
         """True where a driver is in the advised gear, False where they keep the fallback (drivers, intervals)."""
         return situation.follows_from_switch(self.switches(situation, rng, drivers))
 

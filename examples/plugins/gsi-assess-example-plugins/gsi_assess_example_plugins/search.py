@@ -27,11 +27,18 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from gsi_assess import ProposedSchedule, SearchOutcome, SearchParams, SearchSetting, SearchStrategySpec, hookimpl
+from gsi_assess import (
+    ProposedSchedule,
+    SearchOutcome,
+    SearchParams,
+    SearchSetting,
+    SearchStrategySpec,
+    WorkItem,
+    evaluate,
+    hookimpl,
+    threshold_gears,
+)
 from gsi_assess.params import Name
-from gsi_assess.shifting import threshold_gears
-from gsi_assess.simulate import evaluate
-from gsi_assess.workload import WorkItem
 
 KMH_PER_M_S = 3.6
 RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)

@@ -25,9 +25,8 @@ from typing import Literal
 import numpy as np
 from pydantic import ConfigDict, Field
 
-from gsi_assess import GearSequence, ShiftStrategySpec, hookimpl
-from gsi_assess.params import Name, ParamsModel
-from gsi_assess.shifting import declutch_points
+from gsi_assess import GearSequence, ParamsModel, ShiftStrategySpec, declutch_points, hookimpl
+from gsi_assess.params import Name
 
 RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 
