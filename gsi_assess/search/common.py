@@ -22,14 +22,26 @@ class SearchSetting:
     """What a search runs on: one cycle, its baseline, the vehicle and the dossier's limits."""
 
     cycle: object
+    """The searched cycle at the simulation rate (:class:`~gsi_assess.cycle.DriveCycle`)."""
     fields: object
+    """Its per-gear physics (:class:`~gsi_assess.simulate.GearFields`): what
+    :func:`~gsi_assess.simulate.evaluate` simulates gear sequences on."""
     vehicle: object
+    """The SI vehicle (:class:`~gsi_assess.vehicle.Vehicle`)."""
     baseline_sequence: object
-    baseline_upshift_kmh: list[float] | None
-    """First observed upshift speed into each gear 2…G of the baseline [km/h], where it has them."""
+    """The baseline's gear sequence on this cycle (:class:`~gsi_assess.shifting.GearSequence`); its
+    ``declutched`` intervals are the de-clutch points speed-threshold schedules keep."""
+    baseline_upshift_kmh: list[float | None] | None
+    """First observed upshift speed into each gear 2…G of the baseline [km/h]; None for a gear it never
+    shifts into."""
     min_post_upshift_rpm: float | None
+    """The dossier's ``constraints.min_post_upshift_rpm``: lowest engine speed right after an upshift [rpm]
+    (None: no limit)."""
     min_torque_reserve_nm: float | None
+    """The dossier's ``constraints.min_torque_reserve_Nm``: lowest torque reserve under traction [N·m]
+    (None: no limit)."""
     phase_names: list[str]
+    """Names of the cycle's phases, in order (the keys of a ``fuel_g`` mapping besides ``total``)."""
     progress: Any = SILENT
     """Where the search reports its progress (:class:`gsi_assess.progress.Reporter`)."""
 
