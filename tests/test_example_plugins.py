@@ -207,3 +207,13 @@ def test_the_willans_backend_gives_the_hand_computed_fuel_rate(monkeypatch):
     model = WillansModel(params, VehicleSection.model_validate(section).to_vehicle())
     rate = model.engine_fuel_rate_kg_s(np.array([2000 * 2 * np.pi / 60]), np.array([92.0]))
     assert rate[0] * 1000.0 == pytest.approx(1.35251, rel=1e-5)
+
+
+def test_listing_the_plugins_with_the_kit_installed_imports_no_numpy(kit_runs):
+    # Hooks run whenever the registry is built: the kit imports numpy only where it computes.
+    probe = ("import sys; from gsi_assess.cli import main; main(['plugins']); "
+             "print('LOADED=' + ','.join(m for m in ('numpy', 'gsi_assess_example_plugins.search') if m in sys.modules))")
+    env = {**os.environ, "PYTHONPATH": str(kit_runs[0].site)}
+    out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True).stdout
+    assert "random_thresholds" in out
+    assert out.strip().splitlines()[-1] == "LOADED=gsi_assess_example_plugins.search"

@@ -14,19 +14,23 @@ heating value LHV [J/kg]. Every parameter is a physical figure the dossier gives
 The backend contract (:class:`gsi_assess.ModelBackendSpec`): ``params_model`` validates the dossier's
 ``model`` section (which always has ``backend``), and ``build(params, vehicle, context)`` returns a
 model with ``backend``, ``idle_fuel_rate_kg_s`` [kg/s], ``fuel_rate_kg_s(gear, speed_m_s, force_n)``
-[kg/s] and ``describe()``.
+[kg/s] and ``describe()``. numpy is imported where the fuel rate is computed, not with the hook.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
-import numpy as np
 from pydantic import ConfigDict, Field
 
-from gsi_assess import ModelBackendSpec, ParamsModel, Vehicle, hookimpl
+from gsi_assess import ModelBackendSpec, ParamsModel, hookimpl
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from gsi_assess import Vehicle
 
 PA_PER_BAR = 1e5
 M3_PER_L = 1e-3
@@ -64,25 +68,29 @@ class WillansModel:
     """The fuel rate of a Willans-line engine in a vehicle's gears (SI inside)."""
 
     params: WillansParams
-    vehicle: Vehicle
+    vehicle: "Vehicle"
     backend: str = "willans"
 
-    def _friction_torque_nm(self, omega_rad_s: np.ndarray) -> np.ndarray:
+    def _friction_torque_nm(self, omega_rad_s: "np.ndarray") -> "np.ndarray":
         """Friction torque [N·m] at engine speed [rad/s]: FMEP · V_d / (4π) for a four-stroke engine."""
         p = self.params
         rpm = omega_rad_s / RAD_S_PER_RPM
         fmep_pa = (p.fmep_bar + p.fmep_bar_per_1000rpm * rpm / 1000.0) * PA_PER_BAR
         return fmep_pa * p.displacement_l * M3_PER_L / (4.0 * math.pi)
 
-    def engine_fuel_rate_kg_s(self, omega_rad_s: np.ndarray, net_torque_nm: np.ndarray) -> np.ndarray:
+    def engine_fuel_rate_kg_s(self, omega_rad_s: "np.ndarray", net_torque_nm: "np.ndarray") -> "np.ndarray":
         """Fuel rate [kg/s] at engine speed [rad/s] and net engine torque [N·m] (negative torque: none delivered)."""
+        import numpy as np
+
         p = self.params
         brake_nm = np.maximum(np.asarray(net_torque_nm, dtype=float), 0.0) / p.driveline_efficiency
         indicated_w = omega_rad_s * (brake_nm + self._friction_torque_nm(omega_rad_s))
         return (indicated_w + p.accessory_power_W) / (p.indicated_efficiency * p.lower_heating_value_MJ_kg * J_PER_MJ)
 
-    def fuel_rate_kg_s(self, gear: int, speed_m_s: np.ndarray, force_n: np.ndarray) -> np.ndarray:
+    def fuel_rate_kg_s(self, gear: int, speed_m_s: "np.ndarray", force_n: "np.ndarray") -> "np.ndarray":
         """Fuel rate [kg/s] in ``gear`` (1-based) at road speed [m/s] with tractive force [N] at the wheels."""
+        import numpy as np
+
         v = self.vehicle
         omega = np.asarray(speed_m_s, dtype=float) * v.engine_speed_per_road_speed(gear)
         net_torque = np.asarray(force_n, dtype=float) * v.wheel_radius_m / v.overall_ratio(gear)
@@ -91,6 +99,8 @@ class WillansModel:
     @property
     def idle_fuel_rate_kg_s(self) -> float:
         """Fuel rate at idle speed with no load [kg/s]."""
+        import numpy as np
+
         return float(self.engine_fuel_rate_kg_s(np.asarray(self.vehicle.idle_speed_rad_s), np.asarray(0.0)))
 
     def describe(self) -> dict:
@@ -98,7 +108,7 @@ class WillansModel:
         return {**self.params.model_dump(mode="json"), "idle_fuel_g_s": self.idle_fuel_rate_kg_s * 1000.0}
 
 
-def build_willans(params: WillansParams, vehicle: Vehicle, context) -> WillansModel:
+def build_willans(params: WillansParams, vehicle: "Vehicle", context) -> WillansModel:
     """The model for ``vehicle``; ``context`` (the run context at field ``model``) is not needed here."""
     return WillansModel(params, vehicle)
 

@@ -8,17 +8,24 @@ resamples it to the dossier's ``cycles[i].hz``.
 
 The trace is kept as waypoints in ``data/hill_loop.csv``, a package resource: naming it in
 ``DriveCycle.resources`` makes results.json record it (package, path, SHA-256).
+
+numpy and the cycle types are imported inside the functions: the hook runs whenever the registry is
+built (``gsi-assess plugins`` too), the trace is built only when a dossier uses it.
 """
 
 from __future__ import annotations
 
 import csv
+from typing import TYPE_CHECKING
 
-import numpy as np
-
-from gsi_assess import CycleSpec, DriveCycle, Phase, hookimpl, plugin_resource
+from gsi_assess import CycleSpec, hookimpl, plugin_resource
 
 from . import PACKAGE
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from gsi_assess import DriveCycle
 
 WAYPOINTS = "data/hill_loop.csv"
 """The waypoint file (columns time_s [s], speed_kmh [km/h], grade_pct [%]), relative to the package."""
@@ -32,15 +39,21 @@ URBAN_END_S = 300.0
 KMH_PER_M_S = 3.6
 
 
-def read_waypoints(text: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def read_waypoints(text: str) -> tuple["np.ndarray", "np.ndarray", "np.ndarray"]:
     """(time [s], speed [km/h], grade [%]) of the waypoint CSV ``text`` ('#' lines are its provenance note)."""
+    import numpy as np
+
     rows = list(csv.DictReader(line for line in text.splitlines() if not line.startswith("#")))
     columns = [np.array([float(row[name]) for row in rows]) for name in ("time_s", "speed_kmh", "grade_pct")]
     return columns[0], columns[1], columns[2]
 
 
-def hill_loop() -> DriveCycle:
+def hill_loop() -> "DriveCycle":
     """The cycle at 1 Hz: the waypoints interpolated linearly."""
+    import numpy as np
+
+    from gsi_assess import DriveCycle, Phase
+
     resource = plugin_resource(PACKAGE, WAYPOINTS)
     time_wp, speed_wp_kmh, grade_wp = read_waypoints(resource.read_text())
     time_s = np.arange(0.0, time_wp[-1] + SAMPLE_STEP_S / 2, SAMPLE_STEP_S)

@@ -19,15 +19,20 @@ The contract (:class:`gsi_assess.DriverModelSpec`): ``params_model`` validates t
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
-import numpy as np
 from pydantic import Field
 
-from gsi_assess import AdviceSituation, DriverModelSpec, ParamsModel, hookimpl
+from gsi_assess import DriverModelSpec, ParamsModel, hookimpl
 
-NOT_FOLLOWED = np.iinfo(np.int64).max // 4
-"""Switch interval of an advice not followed: past the end of any cycle."""
+if TYPE_CHECKING:
+    import numpy as np
+
+    from gsi_assess import AdviceSituation
+
+NOT_FOLLOWED = 2 ** 60
+"""Switch interval of an advice not followed: past the end of any cycle (numpy is imported only when drivers
+are simulated)."""
 
 
 class GlanceParams(ParamsModel):
@@ -47,8 +52,10 @@ class GlanceParams(ParamsModel):
 class GlanceModel:
     params: GlanceParams
 
-    def switches(self, situation: AdviceSituation, rng: np.random.Generator, drivers: int) -> np.ndarray:
+    def switches(self, situation: "AdviceSituation", rng: "np.random.Generator", drivers: int) -> "np.ndarray":
         """Interval from which each driver follows each advice segment (drivers, segments)."""
+        import numpy as np
+
         if situation.segments == 0:
             return np.zeros((drivers, 0), dtype=np.int64)
         interval = self.params.glance_interval_s
@@ -64,7 +71,7 @@ class GlanceModel:
         segment_starts = np.flatnonzero(np.r_[True, situation.event_segment[1:] != situation.event_segment[:-1]])
         return np.minimum.reduceat(candidate, segment_starts, axis=1)
 
-    def follow(self, situation: AdviceSituation, rng: np.random.Generator, drivers: int) -> np.ndarray:
+    def follow(self, situation: "AdviceSituation", rng: "np.random.Generator", drivers: int) -> "np.ndarray":
         """True where a driver is in the advised gear, False where they keep the fallback (drivers, intervals)."""
         return situation.follows_from_switch(self.switches(situation, rng, drivers))
 

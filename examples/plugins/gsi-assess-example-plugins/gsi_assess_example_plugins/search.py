@@ -16,29 +16,24 @@ The contract (:class:`gsi_assess.SearchStrategySpec`): ``params_model`` (a subcl
 a :class:`gsi_assess.SearchOutcome` with the strategy's own result block (an instance of
 ``result_model``, carried in results.json under ``search[i]``) and the schedules it proposes.
 Random draws come from a generator seeded by the dossier (``seed``): the same dossier gives the
-same results.json, byte for byte.
+same results.json, byte for byte. numpy and the simulation kernel are imported when the search
+runs, not with the hook.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
-import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from gsi_assess import (
-    ProposedSchedule,
-    SearchOutcome,
-    SearchParams,
-    SearchSetting,
-    SearchStrategySpec,
-    WorkItem,
-    evaluate,
-    hookimpl,
-    threshold_gears,
-)
+from gsi_assess import ProposedSchedule, SearchOutcome, SearchParams, SearchStrategySpec, WorkItem, hookimpl
 from gsi_assess.params import Name
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from gsi_assess import SearchSetting
 
 KMH_PER_M_S = 3.6
 RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
@@ -94,8 +89,10 @@ class RandomSearchResult(BaseModel):
                                                "chosen_name); None if no drawn schedule was viable.")
 
 
-def draw_ranges_kmh(setting: SearchSetting, params: RandomSearchParams) -> np.ndarray:
+def draw_ranges_kmh(setting: "SearchSetting", params: RandomSearchParams) -> "np.ndarray":
     """(low, high) road speed [km/h] of the upshift into each gear 2…G, shape (G−1, 2)."""
+    import numpy as np
+
     vehicle = setting.vehicle
     lowest_rpm = (setting.min_post_upshift_rpm if setting.min_post_upshift_rpm is not None
                   else vehicle.min_drive_speed_rad_s * RPM_PER_RAD_S)
@@ -107,8 +104,10 @@ def draw_ranges_kmh(setting: SearchSetting, params: RandomSearchParams) -> np.nd
     return np.array(ranges)
 
 
-def draw(rng: np.random.Generator, ranges_kmh: np.ndarray, samples: int, hysteresis_kmh: float) -> np.ndarray:
+def draw(rng: "np.random.Generator", ranges_kmh: "np.ndarray", samples: int, hysteresis_kmh: float) -> "np.ndarray":
     """Rising upshift speeds [km/h], (samples, G−1): gear by gear, uniform above the previous speed."""
+    import numpy as np
+
     out = np.empty((samples, len(ranges_kmh)))
     previous = np.full(samples, -np.inf)
     for k, (low, high) in enumerate(ranges_kmh):
@@ -118,7 +117,11 @@ def draw(rng: np.random.Generator, ranges_kmh: np.ndarray, samples: int, hystere
     return out
 
 
-def run_random(setting: SearchSetting, params: RandomSearchParams, context) -> SearchOutcome:
+def run_random(setting: "SearchSetting", params: RandomSearchParams, context) -> SearchOutcome:
+    import numpy as np
+
+    from gsi_assess import evaluate, threshold_gears
+
     fields = setting.fields
     rng = np.random.default_rng(params.seed)
     ranges = draw_ranges_kmh(setting, params)

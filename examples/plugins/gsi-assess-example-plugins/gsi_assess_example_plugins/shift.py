@@ -20,13 +20,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
-import numpy as np
 from pydantic import ConfigDict, Field
 
-from gsi_assess import GearSequence, ParamsModel, ShiftStrategySpec, declutch_points, hookimpl
+from gsi_assess import ParamsModel, ShiftStrategySpec, hookimpl
 from gsi_assess.params import Name
+
+if TYPE_CHECKING:
+    from gsi_assess import GearSequence
 
 RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 
@@ -50,8 +52,12 @@ class RpmBandSchedule:
     upshift_rpm: float
     downshift_rpm: float
 
-    def gears(self, cycle, context) -> GearSequence:
+    def gears(self, cycle, context) -> "GearSequence":
         """The gear of every interval of ``cycle`` (``context.fields`` holds every gear's engine speed)."""
+        import numpy as np
+
+        from gsi_assess import GearSequence, declutch_points
+
         fields = context.fields
         declutched = declutch_points(fields, context.vehicle, context.baseline_sequence)
         rpm = fields.geared_speed_rad_s * RPM_PER_RAD_S      # (gears + 1, intervals); row 0: no gear
