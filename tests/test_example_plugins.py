@@ -217,3 +217,14 @@ def test_listing_the_plugins_with_the_kit_installed_imports_no_numpy(kit_runs):
     out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True).stdout
     assert "random_thresholds" in out
     assert out.strip().splitlines()[-1] == "LOADED=gsi_assess_example_plugins.search"
+
+
+def test_the_kit_passes_the_conformance_check(kit_runs):
+    # As a plugin author runs it: the one-line check of docs/plugins.md, on the installed wheel, with the
+    # example dossier (computed twice: byte-identical, no absolute path).
+    code = ("from gsi_assess.testing import check_plugin; "
+            f"report = check_plugin({DISTRIBUTION!r}, dossiers=[{str(DOSSIER)!r}]); print(report)")
+    env = {**os.environ, "PYTHONPATH": str(kit_runs[0].site)}
+    process = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert process.returncode == 0, process.stdout + process.stderr
+    assert "7 item(s) checked, 0 problem(s)" in process.stdout
