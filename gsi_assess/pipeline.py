@@ -12,7 +12,7 @@ import dataclasses
 import hashlib
 import platform
 from dataclasses import dataclass, field
-from importlib.metadata import PackageNotFoundError, version
+from importlib.metadata import PackageNotFoundError, distribution
 from pathlib import Path
 from typing import Any
 
@@ -749,11 +749,23 @@ def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
+def _installed_version(name: str) -> str:
+    """The version of an installed distribution, read from the head of its metadata file (what
+    ``importlib.metadata.version`` gives, without parsing the whole file as e-mail: a few ms a package)."""
+    dist = distribution(name)
+    for line in (dist.read_text("METADATA") or dist.read_text("PKG-INFO") or "").splitlines():
+        if not line:  # the end of the headers
+            break
+        if line.startswith("Version:"):
+            return line[len("Version:"):].strip()
+    return dist.version
+
+
 def _environment() -> dict[str, str]:
     env = {"python": platform.python_version()}
     for dist in DEPENDENCIES:
         try:
-            env[dist] = version(dist)
+            env[dist] = _installed_version(dist)
         except PackageNotFoundError:
             env[dist] = "not installed"
     return env

@@ -500,12 +500,13 @@ def _despike(s: _Samples, max_accel: float, nominal_dt: float, columns: _Columns
     k = max(1, int(round(ACCEL_SPAN_S / nominal_dt)))
     if n < 2 * k + 1:
         return s
-    median = np.median(np.lib.stride_tricks.sliding_window_view(speed, 2 * k + 1), axis=1)
     centre = np.arange(k, n - k)
-    deviation = np.abs(speed[centre] - median)
     jump_in = np.abs(speed[centre] - speed[centre - 1]) / (s.time[centre] - s.time[centre - 1])
     jump_out = np.abs(speed[centre + 1] - speed[centre]) / (s.time[centre + 1] - s.time[centre])
-    spikes = centre[(deviation > max_accel * k * nominal_dt) & ((jump_in > max_accel) | (jump_out > max_accel))]
+    centre = centre[(jump_in > max_accel) | (jump_out > max_accel)]  # the median only where a spike can be
+    windows = np.lib.stride_tricks.sliding_window_view(speed, 2 * k + 1)[centre - k]
+    deviation = np.abs(speed[centre] - np.median(windows, axis=1))
+    spikes = centre[deviation > max_accel * k * nominal_dt]
     if len(spikes) == 0:
         return s
     log.add(f"{len(spikes)} speed spike(s) removed ({_lines_text(s.lines[spikes])}): each stood out from the "

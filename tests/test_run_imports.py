@@ -50,3 +50,17 @@ def test_a_json_only_run_imports_no_pdf_plotting_or_statistics_stack(tmp_path):
     report = json.loads(out.stdout.strip().splitlines()[-1])
     assert report["code"] == 0 and (tmp_path / "out" / "results.json").is_file()
     assert report["heavy"] == []
+
+
+def test_the_recorded_environment_gives_the_versions_importlib_metadata_gives():
+    from importlib.metadata import PackageNotFoundError, version
+
+    from gsi_assess.pipeline import DEPENDENCIES, _environment
+
+    recorded = _environment()
+    for name in DEPENDENCIES:
+        try:
+            expected = version(name)
+        except PackageNotFoundError:
+            expected = "not installed"
+        assert recorded[name] == expected, name

@@ -1,8 +1,9 @@
 """Each dossier of a batch in a process of its own, under a time and a memory limit, with a clean environment.
 
 A batch runs dossiers that different submitters sent; one of them must not be able to stop the
-others, nor reach what the machine holds. :func:`run_isolated` therefore runs one dossier in a new
-Python process (``python -m gsi_assess.fleet.child``) that
+others, nor reach what the machine holds. :func:`run_isolated` therefore runs one dossier in a
+process of its own — forked from the worker's pre-imported process (:mod:`.zygote`), or where the
+system cannot, a new ``python -m gsi_assess.fleet.child`` — that
 
 * has an address-space limit (``RLIMIT_AS``, limit ``dossier_memory_mb``): beyond it allocations
   fail, the child reports that it hit the memory limit, and it ends;
@@ -58,14 +59,27 @@ def _limit_memory(megabytes: int):
 def run_isolated(task, *, seconds: int, memory_mb: int, passphrase: str | None = None) -> dict[str, Any]:
     """Assess ``task`` (a :class:`~gsi_assess.fleet.tasks.DossierTask`) in its own limited process.
 
+    The process is forked from this worker's pre-imported process (:mod:`.zygote`) where the system
+    allows, else started as ``python -m gsi_assess.fleet.child``; the guarantees are the same.
     Never raises for what the dossier does: a limit hit, a crash or a garbled answer becomes a
     failed report naming the limit or the cause.
     """
     from dataclasses import asdict
 
+    from . import zygote
+
     started = time.perf_counter()
     request = json.dumps({"task": asdict(task), "passphrase": passphrase})
-    base = {"key": task.key, "dossier": task.dossier, "outdir": task.outdir}
+    if zygote.available():
+        try:
+            child = zygote.shared(clean_environment()).fork(memory_mb)
+        except RuntimeError:
+            child = None
+        if child is not None:
+            out = child.communicate(request, started + seconds, time.perf_counter)
+            with _suppress():
+                os.killpg(child.pid, signal.SIGKILL)  # at the time limit, or anything the child left running
+            return _report(task, out, child.exit_status(), seconds, memory_mb, started)
     proc = subprocess.Popen([sys.executable, "-m", "gsi_assess.fleet.child"], stdin=subprocess.PIPE,
                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, env=clean_environment(),
                             preexec_fn=_limit_memory(memory_mb), text=True)
@@ -75,23 +89,32 @@ def run_isolated(task, *, seconds: int, memory_mb: int, passphrase: str | None =
         with _suppress():
             os.killpg(proc.pid, signal.SIGKILL)
         proc.communicate()
-        return {**base, "status": "failed", "error_kind": "limit", "seconds": time.perf_counter() - started,
-                "error": f"stopped at the time limit dossier_seconds = {seconds:,} s (the authority can raise it: "
-                         f"--limit dossier_seconds=VALUE)"}
+        out = None
     finally:
         with _suppress():
             os.killpg(proc.pid, signal.SIGKILL)  # anything the child left running
+    return _report(task, out, proc.returncode, seconds, memory_mb, started)
+
+
+def _report(task, out: str | None, status: int | None, seconds: int, memory_mb: int, started: float
+            ) -> dict[str, Any]:
+    """The dossier's report from its process's output and exit status (``out`` None: stopped at the time limit)."""
+    base = {"key": task.key, "dossier": task.dossier, "outdir": task.outdir}
     elapsed = time.perf_counter() - started
-    if proc.returncode == MEMORY_EXIT:
+    if out is None:
+        return {**base, "status": "failed", "error_kind": "limit", "seconds": elapsed,
+                "error": f"stopped at the time limit dossier_seconds = {seconds:,} s (the authority can raise it: "
+                         f"--limit dossier_seconds=VALUE)"}
+    if status == MEMORY_EXIT:
         return {**base, "status": "failed", "error_kind": "limit", "seconds": elapsed,
                 "error": f"stopped at the memory limit dossier_memory_mb = {memory_mb:,} MiB (the authority can "
                          f"raise it: --limit dossier_memory_mb=VALUE)"}
-    lines = [line for line in (out or "").splitlines() if line.startswith("{")]
+    lines = [line for line in out.splitlines() if line.startswith("{")]
     try:
         report = json.loads(lines[-1])
     except (IndexError, ValueError):
-        how = (f"killed by {signal.Signals(-proc.returncode).name}" if proc.returncode < 0
-               else f"ended with status {proc.returncode}")
+        how = ("ended without an exit status" if status is None else
+               f"killed by {signal.Signals(-status).name}" if status < 0 else f"ended with status {status}")
         return {**base, "status": "failed", "error_kind": "internal", "seconds": elapsed,
                 "error": f"internal error: the dossier's process {how} without a report "
                          f"(memory limit {memory_mb:,} MiB)"}

@@ -16,11 +16,15 @@ as :func:`~gsi_assess.simulate.gear_fields` does.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from scipy import sparse
 
 from ..models.quadratic import design_matrix
 from ..simulate import GearFields
+
+if TYPE_CHECKING:
+    from scipy import sparse
 
 REPLICATE_BLOCK = 256
 """Replicates evaluated per block: bounds the memory at this many × intervals driven in a gear."""
@@ -41,6 +45,8 @@ class CycleFuel:
     """
 
     def __init__(self, fields: GearFields, items: dict[str, np.ndarray]) -> None:
+        from scipy import sparse  # a third of a second to import: only for a run that propagates
+
         self.fields = fields
         self.names = list(items)
         vehicle = fields.vehicle

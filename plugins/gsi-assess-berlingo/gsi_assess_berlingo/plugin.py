@@ -13,7 +13,8 @@ HERE = Path(__file__).resolve().parent
 
 
 def _read(name: str) -> dict:
-    return yaml.safe_load((HERE / name).read_text(encoding="utf-8"))
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml where installed: the same data, faster
+    return yaml.load((HERE / name).read_text(encoding="utf-8"), Loader=loader)
 
 
 def load_berlingo() -> dict:

@@ -1,0 +1,69 @@
+"""The dossiers of a batch are forked from a pre-imported process: each child fresh, limited and without the
+batch's environment, as a process of its own would be."""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+
+import pytest
+
+from gsi_assess.fleet import zygote
+from gsi_assess.fleet.isolation import clean_environment, run_isolated
+from gsi_assess.fleet.tasks import DossierTask
+
+pytestmark = pytest.mark.skipif(not zygote.available(), reason="this system has no fork, pidfd or descriptor passing")
+
+
+@pytest.fixture(scope="module")
+def started():
+    return zygote.shared(clean_environment())
+
+
+def _child_status(pid: int) -> dict[str, str]:
+    with open(f"/proc/{pid}/status", encoding="utf-8") as handle:
+        return dict(line.rstrip("\n").split(":\t", 1) for line in handle if ":\t" in line)
+
+
+def test_the_zygote_runs_with_the_clean_environment_only(started, monkeypatch):
+    monkeypatch.setenv("SOME_SERVICE_API_TOKEN", "planted-token-9c1d")
+    with open(f"/proc/{started.process.pid}/environ", "rb") as handle:
+        environ = handle.read()
+    assert b"planted-token-9c1d" not in environ
+    assert {k.encode() for k in clean_environment()} == {e.split(b"=", 1)[0] for e in environ.split(b"\0") if e}
+
+
+def test_a_forked_child_leads_its_own_session_under_its_memory_limit(started):
+    child = started.fork(512)
+    try:
+        assert os.getsid(child.pid) == child.pid  # killpg(pid) stops everything the dossier started
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:  # the limit is set right after the fork
+            with open(f"/proc/{child.pid}/limits", encoding="utf-8") as handle:
+                line = next(x for x in handle if x.startswith("Max address space"))
+            if str(512 * 2**20) in line:
+                break
+        assert str(512 * 2**20) in line
+        assert _child_status(child.pid)["PPid"] == str(started.process.pid)
+    finally:
+        out = child.communicate(json.dumps({"task": {"key": "k", "dossier": "/nonexistent/d.yaml",
+                                                     "outdir": "/nonexistent/out"}}), time.perf_counter() + 60,
+                                time.perf_counter)
+    assert child.exit_status() == 0
+    assert json.loads(out.strip().splitlines()[-1])["error_kind"] == "user"
+
+
+def test_each_dossier_gets_a_new_child_of_the_same_zygote(started, tmp_path):
+    task = DossierTask("k", str(tmp_path / "missing.yaml"), str(tmp_path / "out"))
+    first = run_isolated(task, seconds=60, memory_mb=1024)
+    again = run_isolated(task, seconds=60, memory_mb=1024)
+    assert first["status"] == again["status"] == "failed" and "dossier not found" in first["error"]
+    assert zygote.shared(clean_environment()) is started and started.alive()
+
+
+def test_without_a_zygote_the_dossier_runs_in_a_process_started_for_it(tmp_path, monkeypatch):
+    monkeypatch.setattr(zygote, "available", lambda: False)
+    report = run_isolated(DossierTask("k", str(tmp_path / "missing.yaml"), str(tmp_path / "out")), seconds=120,
+                          memory_mb=1024)
+    assert report["status"] == "failed" and "dossier not found" in report["error"]
