@@ -3,9 +3,10 @@
 :func:`read_table` splits a CSV text into ``#`` comment lines, the header and the data rows, and
 keeps the file line of every row, so that every message about a cell can name its line and
 column. Files of a megabyte or more (long recorded trips) have their cells tokenised by pyarrow's
-CSV reader (C++, multithreaded) and their numbers converted by its cast, where the text allows;
-where a cell is one pyarrow would read differently from Python's ``float`` (surrounding spaces,
-``1_000``), that column is converted as Python does instead, so the numbers are always Python's.
+CSV reader (C++, in one thread: more are no faster on a shared machine, and cost CPU) and their
+numbers converted by its cast, where the text allows; where a cell is one pyarrow would read
+differently from Python's ``float`` (surrounding spaces, ``1_000``), that column is converted as
+Python does instead, so the numbers are always Python's.
 Smaller files, and anything unusual about the layout — rows of another width, quotes, comment or
 blank lines between data rows, line breaks other than LF and CRLF — go through Python's :mod:`csv`
 module and numpy's conversion (which reads numbers as ``float`` does): the same cells and numbers.
@@ -286,7 +287,7 @@ def _fast_table(raw: bytes, delimiter: str | None) -> CsvTable | None:
     try:
         table = pacsv.read_csv(
             io.BytesIO(region),
-            read_options=pacsv.ReadOptions(column_names=names),
+            read_options=pacsv.ReadOptions(column_names=names, use_threads=False),
             parse_options=pacsv.ParseOptions(delimiter=delimiter, quote_char=False, invalid_row_handler=on_invalid,
                                              ignore_empty_lines=False),
             convert_options=pacsv.ConvertOptions(column_types={n: pa.string() for n in names},

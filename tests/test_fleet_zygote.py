@@ -37,14 +37,15 @@ def test_the_zygote_runs_with_the_clean_environment_only(started, monkeypatch):
 def test_a_forked_child_leads_its_own_session_under_its_memory_limit(started):
     child = started.fork(512)
     try:
-        assert os.getsid(child.pid) == child.pid  # killpg(pid) stops everything the dossier started
         deadline = time.monotonic() + 30
-        while time.monotonic() < deadline:  # the limit is set right after the fork
+        while time.monotonic() < deadline:  # the child sets both right after the fork
             with open(f"/proc/{child.pid}/limits", encoding="utf-8") as handle:
                 line = next(x for x in handle if x.startswith("Max address space"))
-            if str(512 * 2**20) in line:
+            if str(512 * 2**20) in line and os.getsid(child.pid) == child.pid:
                 break
+            time.sleep(0.01)
         assert str(512 * 2**20) in line
+        assert os.getsid(child.pid) == child.pid  # killpg(pid) stops everything the dossier started
         assert _child_status(child.pid)["PPid"] == str(started.process.pid)
     finally:
         out = child.communicate(json.dumps({"task": {"key": "k", "dossier": "/nonexistent/d.yaml",

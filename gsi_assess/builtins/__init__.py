@@ -12,6 +12,8 @@ refuses a module whose hooks return other items than declared.
 
 from __future__ import annotations
 
+import functools
+
 CSV_CYCLES = (
     "cadc_urban",
     "cadc_rural_road",
@@ -80,10 +82,15 @@ MODULES = tuple(_OFFERS)
 def offers(module: str) -> dict[str, dict[str, str]]:
     """What the built-in ``module`` offers: kind key → item name → description, in its hooks' order."""
     if module == "gsi_assess.builtins.cadc_wltc_cycles":
-        from gsi_assess.cycle_metadata import read_cycle_metadata
-
-        return {"cycle": {name: read_cycle_metadata(name)["description"] for name in CSV_CYCLES}}
+        return {"cycle": _csv_cycle_descriptions()}
     return _OFFERS[module]
+
+
+@functools.lru_cache(maxsize=1)
+def _csv_cycle_descriptions() -> dict[str, str]:
+    from gsi_assess.cycle_metadata import read_cycle_metadata
+
+    return {name: read_cycle_metadata(name)["description"] for name in CSV_CYCLES}
 
 
 def described(module: str, kind_key: str) -> dict[str, str]:

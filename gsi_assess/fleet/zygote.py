@@ -51,8 +51,13 @@ START_SECONDS = 300
 def _preload() -> None:
     for name in PRELOAD:
         importlib.import_module(name)
+    from ..report.html_report import environment
+    from ..resources import data_dir
     from .tasks import _registry
 
+    templates = environment()
+    for path in sorted(data_dir("templates").glob("*.j2")):  # compiled once here, not in every child
+        templates.get_template(path.name)
     registry = _registry()
     for kind_key in registry._entries:  # make every built-in's specs now, once, not in each child
         for entry in registry.entries(kind_key):
