@@ -54,10 +54,10 @@ def _tree_cpu_s() -> float:
     children = resource.getrusage(resource.RUSAGE_CHILDREN)
     total = time.process_time() + children.ru_utime + children.ru_stime
     try:
-        from gsi_assess.fleet import zygote
+        from gsi_assess.fleet import forked
     except ImportError:  # code without one
         return total
-    for z in getattr(zygote, "_SHARED", {}).values():
+    for z in getattr(forked, "_SHARED", {}).values():
         with open(f"/proc/{z.process.pid}/stat", encoding="ascii") as handle:
             fields = handle.read().rsplit(")", 1)[1].split()
         total += (int(fields[13]) + int(fields[14])) / os.sysconf("SC_CLK_TCK")  # cutime, cstime

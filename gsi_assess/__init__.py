@@ -16,7 +16,7 @@ Everything else may move between versions. Names are imported on first use, so `
 stays cheap.
 """
 
-from importlib.metadata import PackageNotFoundError, version as _dist_version
+from importlib.metadata import PackageNotFoundError
 from typing import TYPE_CHECKING
 
 import pluggy
@@ -28,7 +28,9 @@ hookimpl = pluggy.HookimplMarker(PROJECT_NAME)
 """Marker for hook implementations: ``@gsi_assess.hookimpl``."""
 
 try:
-    __version__ = _dist_version("gsi-assess")
+    from .distributions import installed_version as _installed_version
+
+    __version__ = _installed_version("gsi-assess")
 except PackageNotFoundError:  # running from a source tree that was never installed
     __version__ = "0.0.0+source"
 

@@ -12,7 +12,7 @@ import dataclasses
 import hashlib
 import platform
 from dataclasses import dataclass, field
-from importlib.metadata import PackageNotFoundError, distribution
+from importlib.metadata import PackageNotFoundError
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +32,7 @@ from .contract import (
 from .driver.assess import assess_driver_response, resolve_driver_model
 from .dossier import LoadedDossier, ModelSelector, VehicleSection, _loc, load_dossier
 from .consistency import check_fuel_rates
+from .distributions import installed_version
 from .errors import UserError
 from .workload import Workload, estimate_work
 from .cold_start import check_cold_start_cycles, cold_start_result, prepare_cold_start
@@ -749,23 +750,11 @@ def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def _installed_version(name: str) -> str:
-    """The version of an installed distribution, read from the head of its metadata file (what
-    ``importlib.metadata.version`` gives, without parsing the whole file as e-mail: a few ms a package)."""
-    dist = distribution(name)
-    for line in (dist.read_text("METADATA") or dist.read_text("PKG-INFO") or "").splitlines():
-        if not line:  # the end of the headers
-            break
-        if line.startswith("Version:"):
-            return line[len("Version:"):].strip()
-    return dist.version
-
-
 def _environment() -> dict[str, str]:
     env = {"python": platform.python_version()}
     for dist in DEPENDENCIES:
         try:
-            env[dist] = _installed_version(dist)
+            env[dist] = installed_version(dist)
         except PackageNotFoundError:
             env[dist] = "not installed"
     return env

@@ -48,6 +48,7 @@ import pluggy
 
 from . import PROJECT_NAME, __version__, builtins, hookimpl, hookspecs
 from .contract import KINDS, QUALIFIER_SEPARATOR, Kind, SpecError, kind
+from .distributions import name_and_version
 from .errors import PluginNotFound, UserError
 
 BUILTIN_PLUGINS = builtins.MODULES
@@ -478,8 +479,7 @@ def build_registry(extra_plugins: Iterable[Any] = (), *, load_entry_points: bool
                        key=lambda e: (e.name, getattr(getattr(e, "dist", None), "name", "") or ""))
         for ep in found:
             dist = getattr(ep, "dist", None)
-            provider = Provider(ep.name, dist.name if dist is not None else "unknown",
-                                dist.version if dist is not None else "unknown")
+            provider = Provider(ep.name, *(name_and_version(dist) if dist is not None else ("unknown", "unknown")))
             discovery.add(ep.name, ep.load, provider)
 
     for module_name in filter(None, (m.strip() for m in os.environ.get(ENV_PLUGINS, "").split(","))):

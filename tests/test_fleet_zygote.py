@@ -9,16 +9,16 @@ import time
 
 import pytest
 
-from gsi_assess.fleet import zygote
+from gsi_assess.fleet import forked
 from gsi_assess.fleet.isolation import clean_environment, run_isolated
 from gsi_assess.fleet.tasks import DossierTask
 
-pytestmark = pytest.mark.skipif(not zygote.available(), reason="this system has no fork, pidfd or descriptor passing")
+pytestmark = pytest.mark.skipif(not forked.available(), reason="this system has no fork, pidfd or descriptor passing")
 
 
 @pytest.fixture(scope="module")
 def started():
-    return zygote.shared(clean_environment())
+    return forked.shared(clean_environment())
 
 
 def _child_status(pid: int) -> dict[str, str]:
@@ -60,11 +60,11 @@ def test_each_dossier_gets_a_new_child_of_the_same_zygote(started, tmp_path):
     first = run_isolated(task, seconds=60, memory_mb=1024)
     again = run_isolated(task, seconds=60, memory_mb=1024)
     assert first["status"] == again["status"] == "failed" and "dossier not found" in first["error"]
-    assert zygote.shared(clean_environment()) is started and started.alive()
+    assert forked.shared(clean_environment()) is started and started.alive()
 
 
 def test_without_a_zygote_the_dossier_runs_in_a_process_started_for_it(tmp_path, monkeypatch):
-    monkeypatch.setattr(zygote, "available", lambda: False)
+    monkeypatch.setattr(forked, "available", lambda: False)
     report = run_isolated(DossierTask("k", str(tmp_path / "missing.yaml"), str(tmp_path / "out")), seconds=120,
                           memory_mb=1024)
     assert report["status"] == "failed" and "dossier not found" in report["error"]

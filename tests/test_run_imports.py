@@ -64,3 +64,12 @@ def test_the_recorded_environment_gives_the_versions_importlib_metadata_gives():
         except PackageNotFoundError:
             expected = "not installed"
         assert recorded[name] == expected, name
+
+
+def test_names_and_versions_read_from_the_metadata_head_are_importlib_metadatas():
+    from importlib.metadata import distributions
+
+    from gsi_assess.distributions import name_and_version
+
+    for dist in distributions():
+        assert name_and_version(dist) == (dist.name, dist.version)

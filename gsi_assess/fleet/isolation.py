@@ -66,13 +66,13 @@ def run_isolated(task, *, seconds: int, memory_mb: int, passphrase: str | None =
     """
     from dataclasses import asdict
 
-    from . import zygote
+    from . import forked
 
     started = time.perf_counter()
     request = json.dumps({"task": asdict(task), "passphrase": passphrase})
-    if zygote.available():
+    if forked.available():
         try:
-            child = zygote.shared(clean_environment()).fork(memory_mb)
+            child = forked.shared(clean_environment()).fork(memory_mb)
         except RuntimeError:
             child = None
         if child is not None:
