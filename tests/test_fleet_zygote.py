@@ -68,3 +68,14 @@ def test_without_a_zygote_the_dossier_runs_in_a_process_started_for_it(tmp_path,
     report = run_isolated(DossierTask("k", str(tmp_path / "missing.yaml"), str(tmp_path / "out")), seconds=120,
                           memory_mb=1024)
     assert report["status"] == "failed" and "dossier not found" in report["error"]
+
+
+def test_a_zygote_that_died_is_replaced_by_a_new_one(tmp_path):
+    first = forked.shared(clean_environment())
+    first.process.kill()
+    first.process.wait()
+    report = run_isolated(DossierTask("k", str(tmp_path / "missing.yaml"), str(tmp_path / "out")), seconds=120,
+                          memory_mb=1024)
+    assert report["status"] == "failed" and "dossier not found" in report["error"]
+    again = forked.shared(clean_environment())
+    assert again is not first and again.alive()

@@ -73,7 +73,7 @@ def run_isolated(task, *, seconds: int, memory_mb: int, passphrase: str | None =
     if forked.available():
         try:
             child = forked.shared(clean_environment()).fork(memory_mb)
-        except RuntimeError:
+        except (RuntimeError, OSError):  # the zygote did not start, or died: a process of its own instead
             child = None
         if child is not None:
             out = child.communicate(request, started + seconds, time.perf_counter)
