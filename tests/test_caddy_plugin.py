@@ -185,3 +185,18 @@ def test_example_runs_the_studys_procedure(caddy_outcome):
     # is at least as good as C (it searches the same limit), the DP bound below everything.
     assert fuel["STD"] > fuel["A"] > fuel["B"] > fuel["C"] >= fuel["OPT"] >= cycle.dp_bound_g["total"]
     assert result.model["backend"] == "lookup" and result.model["map_torque"] == "brake"
+
+
+def test_results_name_the_maps_by_package_path_and_hash_and_no_absolute_path(caddy_outcome):
+    import hashlib
+
+    from gsi_assess.report.json_report import results_json
+
+    recorded = {(f.role, f.path): f.sha256 for f in caddy_outcome.result.inputs if f.package == "gsi_assess_caddy_tdi"}
+    assert recorded == {
+        (role, f"data/{name}"): hashlib.sha256(resource(f"data/{name}").read_bytes()).hexdigest()
+        for role, name in (("model.file", "fuel_map_hot.csv"), ("model.full_load_file", "full_load.csv"),
+                           ("model.cold_start.cold_map_file", "fuel_map_cold.csv"))}
+    text = results_json(caddy_outcome.result)
+    installed = str(Path(gsi_assess_caddy_tdi.__file__).resolve().parent)
+    assert installed not in text and str(REPO) not in text and str(Path.home()) not in text

@@ -217,6 +217,12 @@ def test_every_model_capability_has_a_check():
     assert all(len(what) > 40 for what in MODEL_CAPABILITIES.values())
 
 
+def test_every_model_capability_is_in_the_readme():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    table = readme[readme.index("**Optional model capabilities.**"):readme.index("On a cold-start cycle")]
+    assert [name for name in MODEL_CAPABILITIES if f"`{name}`" not in table] == []
+
+
 def test_an_unknown_capability_is_refused_by_the_accessor():
     with pytest.raises(KeyError, match="'warp_drive' is not a model capability"):
         model_capability(object(), "warp_drive")
