@@ -80,14 +80,21 @@ def size_limit(kind: str) -> tuple[str, str]:
     raise ValueError(f"unknown file kind {kind!r}")
 
 
+class FileRefused(UserError):
+    """The named file exists but is refused for what it is: not a regular file, unreadable, or above
+    its size limit. A batch records this as the failure of the one member whose file it is; where a
+    path points (outside the allowed folders, to nothing) stays an error of the naming document."""
+
+
 def check_regular(path: Path, *, what: str, kind: str, field: str | None = None,
                   document: str | Path | None = None, line: int | None = None) -> os.stat_result:
     """Stat ``path`` (symlinks followed): it must exist, be a regular file outside /proc, /sys, /dev,
-    and be within the byte limit of ``kind``. Errors name ``document``/``field`` when given, else the file."""
-    def fail(message: str, hint: str | None = None) -> UserError:
+    and be within the byte limit of ``kind``. Errors name ``document``/``field`` when given, else the file;
+    every error but "not found" is a :class:`FileRefused`."""
+    def fail(message: str, hint: str | None = None, error: type[UserError] = FileRefused) -> UserError:
         if document is not None:
-            return UserError(f"{what} {message}", file=document, field=field, line=line, hint=hint)
-        return UserError(f"{what} {message}", file=path, hint=hint)
+            return error(f"{what} {message}", file=document, field=field, line=line, hint=hint)
+        return error(f"{what} {message}", file=path, hint=hint)
 
     real = Path(os.path.realpath(path))
     if _in_pseudo_filesystem(real):
@@ -95,7 +102,7 @@ def check_regular(path: Path, *, what: str, kind: str, field: str | None = None,
     try:
         st = os.stat(real)
     except FileNotFoundError:
-        raise fail(f"not found (looked for {real})", "check the path") from None
+        raise fail(f"not found (looked for {real})", "check the path", UserError) from None
     except (PermissionError, OSError) as exc:
         raise fail(f"cannot be read ({exc.strerror})") from None
     problem = _kind(st.st_mode)
@@ -189,7 +196,8 @@ def confine(value: str, *, base: str | Path, field: str, document: str | Path, w
 
     The path is resolved with every symlink; it must lie inside ``base`` or a folder the
     authority allowed, be a regular file and be within the size limit of ``kind``.
-    Errors name ``document``, ``field`` and the resolved path.
+    Errors name ``document``, ``field`` and the resolved path; a file refused for what it is (not
+    regular, unreadable, too large) is a :class:`FileRefused`.
 
     :returns: the resolved, absolute path.
     """
@@ -206,8 +214,9 @@ def confine(value: str, *, base: str | Path, field: str, document: str | Path, w
                         file=document, field=field, line=line,
                         hint="keep input files in the dossier's folder tree (the authority may allow more "
                              "folders with --allow-dir)")
-    check_regular(resolved, what=f"{what} {shown}", kind=kind, field=field, document=document, line=line)
+    # The name first: what the path is decides, before what the file is (:class:`FileRefused`).
     _check_embeddable(resolved, root, what=f"{what} {shown}", field=field, document=document, line=line)
+    check_regular(resolved, what=f"{what} {shown}", kind=kind, field=field, document=document, line=line)
     return resolved
 
 

@@ -264,24 +264,98 @@ def test_summary_rows_read_measurements_where_present():
     assert row["gsi_schedule"] is None and row["co2_saving_g_km"] is None and row["baseline_co2_g_km"] == 120.0
 
 
-def test_cli_batch_exit_codes(tmp_path, monkeypatch, capsys):
-    import gsi_assess.cli as cli
+def _batch_on_one_in_process_worker(monkeypatch) -> None:
+    """Make the batch command run on one in-process Dask worker (keeps a CLI test fast)."""
     from gsi_assess.fleet import batch
 
-    fleet = small_fleet(tmp_path / "in", 1, broken=True)
     real = batch.run_batch
 
-    def in_process(*args, **kwargs):  # keep the test fast: one in-process worker
+    def in_process(*args, **kwargs):
         from gsi_assess.fleet.cluster import dask_client
 
         with dask_client(workers=1, processes=False) as c:
             return real(*args, client=c, **{k: v for k, v in kwargs.items() if k not in ("scheduler", "workers")})
 
     monkeypatch.setattr(batch, "run_batch", in_process)
+
+
+def test_cli_batch_exit_codes(tmp_path, monkeypatch, capsys):
+    import gsi_assess.cli as cli
+
+    fleet = small_fleet(tmp_path / "in", 1, broken=True)
+    _batch_on_one_in_process_worker(monkeypatch)
     assert cli.main(["batch", str(fleet), "-o", str(tmp_path / "out"), "--verbose"]) == 4
     captured = capsys.readouterr()
     assert "FAILED broken" in captured.err and "batch: [" in captured.err
     assert "1 ran, 0 up to date, 1 failed" in captured.out
+
+
+def test_a_member_file_refused_for_what_it_is_fails_alone_and_the_batch_exits_4(tmp_path, monkeypatch, capsys):
+    """An oversized member and a FIFO member fail with their reasons, never run; the good one completes."""
+    import os
+
+    import gsi_assess.cli as cli
+    from gsi_assess.limits import DEFAULT
+
+    fleet = small_fleet(tmp_path / "in", 1)
+    doc = yaml.safe_load(fleet.read_text(encoding="utf-8"))
+    folder = fleet.parent / "dossiers"
+    good = (fleet.parent / doc["dossiers"][0]["dossier"]).read_text(encoding="utf-8")
+    # A valid dossier padded with a comment to one byte above yaml_file_bytes (refused before it is read).
+    padding = DEFAULT.yaml_file_bytes + 1 - len(good.encode()) - 3
+    (folder / "big.yaml").write_text(good + "\n# " + "x" * padding, encoding="utf-8")
+    assert (folder / "big.yaml").stat().st_size == DEFAULT.yaml_file_bytes + 1
+    os.mkfifo(folder / "pipe.yaml")  # reading it would block for ever
+    doc["dossiers"] += [{"dossier": "dossiers/big.yaml", "registrations": 50, "id": "big"},
+                        {"dossier": "dossiers/pipe.yaml", "registrations": 60, "id": "pipe"}]
+    fleet.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    _batch_on_one_in_process_worker(monkeypatch)
+    out = tmp_path / "out"
+
+    assert cli.main(["batch", str(fleet), "-o", str(out), "--quiet"]) == 4
+
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err + captured.out
+    assert "FAILED big" in captured.err and "FAILED pipe" in captured.err
+    assert "1 ran, 0 up to date, 2 failed" in captured.out
+    record = {d["key"]: d for d in json.loads((out / "fleet-batch.json").read_text(encoding="utf-8"))["dossiers"]}
+    assert {k: r["status"] for k, r in record.items()} == {"v001": "ran", "big": "failed", "pipe": "failed"}
+    assert (out / "dossiers" / "v001" / "results.json").is_file()
+    assert (out / "dossiers" / "v001" / "fleet-manifest.json").is_file()
+    big, pipe = record["big"], record["pipe"]
+    assert "dossiers[1].dossier" in big["error"] and "above the limit yaml_file_bytes" in big["error"]
+    assert "dossiers[2].dossier" in pipe["error"] and "FIFO" in pipe["error"]
+    assert big["error_kind"] == pipe["error_kind"] == "user" and big["traceback"] is None
+    assert not (out / "dossiers" / "big").exists() and not (out / "dossiers" / "pipe").exists()  # never run
+    import csv
+
+    with (out / "fleet-summary.csv").open(encoding="utf-8", newline="") as fh:
+        rows = {r["dossier"]: r for r in csv.DictReader(fh)}
+    assert rows["v001"]["status"] == "ok" and rows["v001"]["baseline_co2_g_km"]
+    assert (rows["big"]["status"], rows["big"]["error"], rows["big"]["registrations"]) == ("failed", big["error"], "50")
+    assert (rows["pipe"]["status"], rows["pipe"]["error"]) == ("failed", pipe["error"])
+
+
+def test_a_member_refused_on_a_rerun_leaves_no_manifest_that_would_skip_it_later(tmp_path, client):
+    import os
+
+    from gsi_assess.fleet import run_batch
+
+    fleet = small_fleet(tmp_path / "in", 1)
+    dossier = fleet.parent / "dossiers" / "v001.yaml"
+    assert run_batch([fleet], outdir=tmp_path / "out", client=client, progress=None).ok
+    manifest = tmp_path / "out" / "dossiers" / "v001" / "fleet-manifest.json"
+    assert manifest.is_file()
+    kept = tmp_path / "v001.yaml"
+    dossier.rename(kept)
+    os.mkfifo(dossier)
+    second = run_batch([fleet], outdir=tmp_path / "out", client=client, progress=None)
+    assert [(d.status, d.error_kind) for d in second.dossiers] == [("failed", "user")]
+    assert "FIFO" in second.dossiers[0].error and not manifest.exists()
+    dossier.unlink()
+    kept.rename(dossier)
+    third = run_batch([fleet], outdir=tmp_path / "out", client=client, progress=None)
+    assert [(d.status, d.reason) for d in third.dossiers] == [("ran", "no manifest from an earlier run")]
 
 
 def test_fleet_report_goes_through_the_pdf_renderer(fleet_run, tmp_path):

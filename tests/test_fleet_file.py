@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 from pathlib import Path
 
@@ -89,6 +90,38 @@ def test_bad_fleet_files_name_the_field_and_line(tmp_path, entries, extra, field
     assert words in str(err)
     assert err.file == str(fleet)
     assert err.line is not None
+
+
+def _big(path: Path) -> None:
+    from gsi_assess.limits import DEFAULT
+
+    path.write_bytes(b"#" * (DEFAULT.yaml_file_bytes + 1))
+
+
+@pytest.mark.parametrize("make, words", [
+    (_big, "above the limit yaml_file_bytes"),
+    (lambda path: os.mkfifo(path), "is a FIFO (named pipe), not a regular file"),
+    (lambda path: path.mkdir(), "is a directory, not a regular file"),
+])
+def test_a_member_file_refused_for_what_it_is_is_recorded_on_its_item_not_raised(tmp_path, make, words):
+    _dossiers(tmp_path / "d")
+    make(tmp_path / "d" / "bad.yaml")
+    fleet = _fleet(tmp_path, [{"dossier": "d/a.yaml", "registrations": 1},
+                              {"dossier": "d/bad.yaml", "registrations": 2}])
+    good, bad = collect_inputs([fleet]).items
+    assert good.refused is None
+    assert (bad.key, bad.dossier, bad.registrations) == ("bad", (tmp_path / "d" / "bad.yaml").resolve(), 2)
+    assert bad.refused.startswith(f"{fleet}:6: dossiers[1].dossier: dossier file 'd/bad.yaml'") and words in bad.refused
+
+
+def test_a_refused_member_does_not_hide_an_error_of_the_fleet_file(tmp_path):
+    _dossiers(tmp_path / "d")
+    os.mkfifo(tmp_path / "d" / "pipe.yaml")
+    fleet = _fleet(tmp_path, [{"dossier": "d/pipe.yaml", "registrations": 1, "id": "x"},
+                              {"dossier": "d/a.yaml", "registrations": 1, "id": "x"}])
+    with pytest.raises(UserError, match="already used") as info:
+        collect_inputs([fleet])
+    assert info.value.field == "dossiers[1].id"
 
 
 def test_malformed_fleet_file_is_a_user_error_with_line(tmp_path):

@@ -492,8 +492,8 @@ def test_a_fleet_file_names_dossiers_only_inside_its_folder(nested_example):
         load_fleet_file(_fleet(nested_example.parent, "../elsewhere.yaml"))
     assert caught.value.field == "dossiers[0].dossier" and "outside" in caught.value.message
     assert str(outside) in caught.value.message
-    fleet, _ = load_fleet_file(_fleet(nested_example.parent, "dossier.yaml"))
-    assert fleet.dossiers[0].dossier == "dossier.yaml"
+    fleet, _, refused = load_fleet_file(_fleet(nested_example.parent, "dossier.yaml"))
+    assert fleet.dossiers[0].dossier == "dossier.yaml" and refused == {}
 
 
 def test_a_fleet_file_is_as_strict_as_a_dossier(nested_example):

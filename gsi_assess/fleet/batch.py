@@ -347,11 +347,18 @@ def run_batch(inputs: list[str | Path] | BatchInput, *, outdir: str | Path | Non
 
 def _assess_all(batch: BatchInput, out: Path, force: bool, client, scheduler, workers, meter: Progress,
                 settings_data: dict | None, dashboard: str | None = None) -> tuple[dict[str, "DossierOutcome"], str]:
-    """Skip the dossiers that are up to date, run the others on Dask; their outcomes and the cluster used."""
+    """Record the refused dossiers as failed, skip those up to date, run the others on Dask; their
+    outcomes and the cluster used."""
     outcomes: dict[str, DossierOutcome] = {}
     todo: list[tuple[BatchItem, Path, str | None]] = []
+    refused = 0
     for item in batch.items:
         target = out / DOSSIERS_DIR / item.key
+        if item.refused is not None:
+            outcomes[item.key] = _refused(item, target)
+            meter.finished(outcomes[item.key])
+            refused += 1
+            continue
         reason = "forced (--force)" if force else mf.why_stale(item.dossier, target)
         m = mf.read_manifest(target) if reason is None else None
         if m is not None:
@@ -361,20 +368,37 @@ def _assess_all(batch: BatchInput, out: Path, force: bool, client, scheduler, wo
         else:
             todo.append((item, target, reason or "no manifest from an earlier run"))
 
-    cluster = "none (every dossier up to date)"
+    skipped = len(batch.items) - len(todo) - refused
+    cluster = "none (every dossier up to date)" if not refused else "none (no dossier to run)"
     if todo:
         from .cluster import dask_client, describe
 
         if client is not None:
             cluster = describe(client)
-            _run_on(client, todo, outcomes, meter, len(batch.items) - len(todo), settings_data)
+            _run_on(client, todo, outcomes, meter, skipped, settings_data)
         else:
             with dask_client(scheduler, workers=workers, dashboard=dashboard) as own:
                 cluster = describe(own)
-                _run_on(own, todo, outcomes, meter, len(batch.items) - len(todo), settings_data)
+                _run_on(own, todo, outcomes, meter, skipped, settings_data)
+    elif refused:
+        meter.say(f"{len(batch.items)} dossier(s): {refused} refused, {skipped} up to date")
     else:
         meter.say(f"{len(batch.items)} dossier(s), all up to date")
     return outcomes, cluster
+
+
+def _refused(item: BatchItem, target: Path) -> DossierOutcome:
+    """The failure of a dossier whose file was refused when the fleet file was resolved (never run).
+
+    Like a dossier failing on a worker, it leaves no manifest behind, so earlier outputs in its
+    folder are never taken as up to date for it; its message is redacted as a worker's report is.
+    """
+    from .redact import redact, secret_values
+
+    if target.is_dir():
+        mf.remove_manifest(target)
+    report = {"status": STATUS_FAILED, "error_kind": "user", "error": item.refused}
+    return _from_report(item, target, redact(report, secret_values()), None)
 
 
 def _run_on(client, todo, outcomes: dict, meter: Progress, skipped: int, settings: dict | None,

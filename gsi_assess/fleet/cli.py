@@ -3,7 +3,8 @@
 Exit codes: 0 every dossier assessed (or up to date); :data:`EXIT_SOME_FAILED` (4) when at least
 one dossier failed — its error is printed and recorded, the others complete and the fleet outputs
 are written; 2 for bad batch input (missing path, bad fleet file, unreachable scheduler), with
-nothing written.
+nothing written. A dossier file that a fleet file lists and that is refused for what it is (too
+large, not a regular file, unreadable) is a failed dossier (4), not bad batch input.
 """
 
 from __future__ import annotations
@@ -30,7 +31,8 @@ def register_cli(subparsers) -> None:
             "reports go to OUTDIR/dossiers/KEY/; the fleet summary (fleet-summary.csv, .parquet) and the "
             "fleet report (fleet-report.html) to OUTDIR. Dossiers whose inputs and gsi-assess version are "
             "unchanged since their outputs were made are skipped. Exit status 0 if every dossier succeeded, "
-            "4 if any failed (the others complete), 2 for bad batch input."),
+            "4 if any failed (the others complete; a listed dossier file that is too large or not a regular "
+            "file counts as failed), 2 for bad batch input."),
     )
     p.add_argument("inputs", nargs="+", type=Path, metavar="PATH",
                    help="dossier files, folders of dossiers, or one fleet file (format: gsi-assess-fleet)")

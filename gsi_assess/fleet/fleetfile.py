@@ -19,12 +19,16 @@ registrations and optional labels::
         vehicle: Citroen Berlingo   # optional label (default: make and type from the dossier)
         variant: L1 1.6 HDi 90      # optional label (default: variant and version from the dossier)
 
-Every error is a :class:`~gsi_assess.errors.UserError` naming the file, the field path (e.g.
-``dossiers[3].registrations``) and the line.
+Every error of the fleet file itself is a :class:`~gsi_assess.errors.UserError` naming the file,
+the field path (e.g. ``dossiers[3].registrations``) and the line, and nothing runs. A listed dossier
+file that exists but is refused for what it is (a FIFO, a device or a folder, unreadable, above the
+``yaml_file_bytes`` limit) is not an error of the fleet file: that member fails with the message, the
+others run (:attr:`BatchItem.refused`).
 """
 
 from __future__ import annotations
 
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,7 +37,7 @@ from typing import Annotated, Literal
 from pydantic import Field, field_validator
 
 from ..errors import UserError
-from ..inputfiles import confine
+from ..inputfiles import FileRefused, confine
 from ..params import Date, Name, NotBool, ParamsModel
 from ..validation import validate
 from ..yamlsource import YamlDocument, read_yaml, yaml_format
@@ -103,6 +107,9 @@ class BatchItem:
     """Registrations from the fleet file; None when the batch was given files or folders."""
     vehicle: str | None = None
     variant: str | None = None
+    refused: str | None = None
+    """Why the dossier file was refused when the fleet file was resolved (not a regular file,
+    unreadable, too large): the member fails with this message and is not run."""
 
 
 @dataclass(frozen=True)
@@ -133,8 +140,12 @@ def _entry_error(doc: YamlDocument, index: int, name: str, message: str, hint: s
     return UserError(message, file=doc.path, field=f"dossiers[{index}].{name}", line=doc.line_of(loc), hint=hint)
 
 
-def load_fleet_file(path: str | Path) -> tuple[FleetFile, YamlDocument]:
-    """Read and validate a fleet file; check that every dossier it lists exists."""
+def load_fleet_file(path: str | Path) -> tuple[FleetFile, YamlDocument, dict[int, str]]:
+    """Read and validate a fleet file; check that every dossier it lists exists, inside its folder tree.
+
+    :returns: the fleet, its YAML document, and for each entry whose dossier file was refused for
+        what it is (:class:`~gsi_assess.inputfiles.FileRefused`) the message, by entry index.
+    """
     path = Path(path)
     doc = read_yaml(path, what="fleet file")
     if not isinstance(doc.data, dict):
@@ -146,10 +157,21 @@ def load_fleet_file(path: str | Path) -> tuple[FleetFile, YamlDocument]:
     fleet = validate(FleetFile, doc.data, doc=doc)
     ids: dict[str, int] = {}
     dossiers: dict[Path, int] = {}
+    refused: dict[int, str] = {}
     for i, entry in enumerate(fleet.dossiers):
-        # Confined like every file a dossier names: inside the fleet file's folder tree, a regular file.
-        target = confine(entry.dossier, base=path.parent, field=f"dossiers[{i}].dossier", document=path,
-                         what="dossier file", kind="yaml", line=doc.line_of(("dossiers", i, "dossier")))
+        # Confined like every file a dossier names: inside the fleet file's folder tree (or an allowed
+        # folder), a regular file within the size limit. A path outside stays an error of the whole fleet:
+        # confinement is the authority's rule over which files a batch may touch at all, so a fleet file
+        # that reaches beyond it is refused before anything runs, and the fix (move the dossier, or
+        # --allow-dir on the authority's command line) is not in the member's content. Likewise a path to
+        # nothing is the fleet file's own mistake. Only a file that exists where it may and is refused for
+        # what it is (FIFO, device, folder, unreadable, too large) fails that one member.
+        try:
+            target = confine(entry.dossier, base=path.parent, field=f"dossiers[{i}].dossier", document=path,
+                             what="dossier file", kind="yaml", line=doc.line_of(("dossiers", i, "dossier")))
+        except FileRefused as exc:
+            refused[i] = str(exc)
+            target = Path(os.path.realpath(path.parent / entry.dossier))
         if entry.id is not None:
             if entry.id in ids:
                 raise _entry_error(doc, i, "id", f"id {entry.id!r} is already used by dossiers[{ids[entry.id]}]",
@@ -160,7 +182,7 @@ def load_fleet_file(path: str | Path) -> tuple[FleetFile, YamlDocument]:
             raise _entry_error(doc, i, "dossier", f"dossier {entry.dossier!r} is already listed as "
                                f"dossiers[{dossiers[absolute]}]", hint="list each dossier once")
         dossiers[absolute] = i
-    return fleet, doc
+    return fleet, doc, refused
 
 
 def _unique_key(stem: str, used: set[str]) -> str:
@@ -175,7 +197,8 @@ def _unique_key(stem: str, used: set[str]) -> str:
 def collect_inputs(paths: list[str | Path]) -> BatchInput:
     """Turn the command line's paths into batch items.
 
-    * one fleet file (``format: gsi-assess-fleet``): its dossiers, with registrations and labels;
+    * one fleet file (``format: gsi-assess-fleet``): its dossiers, with registrations and labels (a
+      dossier file refused for what it is carries the message in :attr:`BatchItem.refused`);
     * dossier files and folders: every file given, and every ``*.yaml``/``*.yml`` directly inside
       each folder (sorted by name) except files whose ``format`` names another kind of file (a fleet
       file, a measurements file); unreadable files are kept, so they fail with their own error.
@@ -194,14 +217,14 @@ def collect_inputs(paths: list[str | Path]) -> BatchInput:
         if len(resolved) > 1:
             raise UserError("a fleet file must be the only input of a batch", file=fleets[0],
                             hint="list the other dossiers in the fleet file, or run them separately")
-        fleet, _ = load_fleet_file(fleets[0])
+        fleet, _, refused = load_fleet_file(fleets[0])
         used: set[str] = {e.id for e in fleet.dossiers if e.id is not None}
         items = []
-        for entry in fleet.dossiers:
+        for i, entry in enumerate(fleet.dossiers):
             dossier = (fleets[0].parent / entry.dossier).resolve()
             key = entry.id if entry.id is not None else _unique_key(dossier.stem, used)
             items.append(BatchItem(key=key, dossier=dossier, registrations=entry.registrations,
-                                   vehicle=entry.vehicle, variant=entry.variant))
+                                   vehicle=entry.vehicle, variant=entry.variant, refused=refused.get(i)))
         return BatchInput(items=items, fleet=fleet, source=fleets[0].resolve(), ignored=[])
 
     files: list[Path] = []
