@@ -53,8 +53,8 @@ DEFAULT_FIELD_NAME = "GsiAssessSignature"
 
 DEFAULT_SIGNATURE_BOX: tuple[int, float, float, float, float] = (1, 56.7, 62.0, 311.8, 124.0)
 """(page, x1, y1, x2, y2) of the visible signature block: page 1, 2 cm from the
-left edge, 9 x 2.2 cm, just above a 2 cm bottom margin.  The report's stylesheet
-(templates/report.css, ``@page :first``) keeps this rectangle in page 1's bottom
+left edge, 9 x 2.2 cm, just above a 2 cm bottom margin.  The report's print style
+(``@page :first`` in templates/report.html.j2) keeps this rectangle in page 1's bottom
 margin, so no content lies under the block."""
 
 DEFAULT_STAMP_TEXT = (
