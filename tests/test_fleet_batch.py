@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import math
+import shutil
 from pathlib import Path
 
 import pytest
@@ -439,6 +440,25 @@ def test_fleet_report_is_signed_when_the_fleet_file_asks(tmp_path, client):
     assert report.ok, report.problems
     files = extract_attachments(pdf.read_bytes())
     assert fleet.name in files and "fleet-summary.csv" in files
+
+
+def test_the_signature_block_of_a_signed_fleet_report_covers_no_text(tmp_path, client):
+    from gsi_assess.fleet import run_batch
+    from gsi_assess.settings import test_pki_settings
+    from pdf_pages import words_under_the_signature
+
+    if shutil.which("pdftotext") is None:
+        pytest.skip("poppler's pdftotext is not installed (apt-get install poppler-utils)")
+    fleet = small_fleet(tmp_path / "in", 2)
+    doc = yaml.safe_load(fleet.read_text(encoding="utf-8"))
+    doc["signed_pdf"] = True
+    fleet.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    outcome = run_batch([fleet], outdir=tmp_path / "out", client=client, progress=None,
+                        settings=test_pki_settings(tmp_path / "authority-pki"))
+    assert outcome.ok
+    page, covered, read = words_under_the_signature(tmp_path / "out" / "fleet-report.pdf", tmp_path)
+    assert read > 30  # the first page's text was read
+    assert covered == [], f"the signature block on page {page} covers {covered}"
 
 
 def test_a_signed_fleet_report_without_a_configured_key_is_refused_before_any_work(tmp_path, client):

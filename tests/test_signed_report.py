@@ -10,6 +10,7 @@ import subprocess
 import pytest
 
 from gsi_assess.cli import main
+from pdf_pages import words_under_the_signature
 
 
 @pytest.fixture(scope="module")
@@ -68,38 +69,12 @@ def test_pdfsig_reports_a_valid_signature(signed):
     assert "Signature is Valid" in out and "Total document signed" in out
 
 
-def _signature_rectangle(data: bytes) -> tuple[int, tuple[float, float, float, float], int]:
-    """(1-based page, (x1, y1, x2, y2) in PDF points, end of the unsigned revision) of the one signature."""
-    from pyhanko.pdf_utils.reader import PdfFileReader
-
-    reader = PdfFileReader(io.BytesIO(data))
-    signature = reader.embedded_signatures[0]
-    field = signature.sig_field
-    kids = [ref.idnum for ref in reader.root["/Pages"].raw_get("/Kids")]
-    page = kids.index(field.raw_get("/P").idnum) + 1
-    ax, ay, bx, by = (float(v) for v in field["/Rect"])
-    unsigned_end = data.rfind(b"%%EOF", 0, signature.byte_range[1]) + len(b"%%EOF")
-    return page, (min(ax, bx), min(ay, by), max(ax, bx), max(ay, by)), unsigned_end
-
-
 def test_the_visible_signature_block_covers_no_text_of_its_page(signed, tmp_path):
-    import re
-
     pdf, _ = signed
     if shutil.which("pdftotext") is None:
         pytest.skip("poppler's pdftotext is not installed (apt-get install poppler-utils)")
-    data = pdf.read_bytes()
-    page, (x1, y1, x2, y2), unsigned_end = _signature_rectangle(data)
-    unsigned = tmp_path / "unsigned.pdf"  # the page as the report drew it, without the block on top
-    unsigned.write_bytes(data[:unsigned_end])
-    layout = subprocess.run(["pdftotext", "-f", str(page), "-l", str(page), "-bbox-layout", str(unsigned), "-"],
-                            capture_output=True, text=True, check=True).stdout
-    height = float(re.search(r'<page width="[\d.]+" height="([\d.]+)"', layout).group(1))
-    words = re.findall(r'<word xMin="([\d.]+)" yMin="([\d.]+)" xMax="([\d.]+)" yMax="([\d.]+)">([^<]*)</word>', layout)
-    assert len(words) > 100  # the cover's text was read
-    # pdftotext measures y from the top of the page, PDF from the bottom
-    covered = [text for wx1, wy1, wx2, wy2, text in words
-               if float(wx1) < x2 and float(wx2) > x1 and height - float(wy2) < y2 and height - float(wy1) > y1]
+    page, covered, read = words_under_the_signature(pdf, tmp_path)
+    assert read > 100  # the cover's text was read
     assert covered == [], f"the signature block on page {page} covers {covered}"
 
 
