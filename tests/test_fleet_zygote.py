@@ -79,3 +79,23 @@ def test_a_zygote_that_died_is_replaced_by_a_new_one(tmp_path):
     assert report["status"] == "failed" and "dossier not found" in report["error"]
     again = forked.shared(clean_environment())
     assert again is not first and again.alive()
+
+
+def test_a_vehicle_forked_from_the_warmed_zygote_gets_the_report_of_a_process_started_for_it(started, tmp_path,
+                                                                                            monkeypatch):
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.spec_from_file_location(
+        "make_fleet_for_zygote_test", Path(__file__).resolve().parents[1] / "examples" / "fleet" / "make_fleet.py")
+    make_fleet = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(make_fleet)
+    dossier = sorted((make_fleet.write_fleet(tmp_path / "fleet", count=1).parent / "dossiers").glob("*.yaml"))[0]
+    forked_report = run_isolated(DossierTask("k", str(dossier), str(tmp_path / "forked")), seconds=300,
+                                 memory_mb=4096)
+    monkeypatch.setattr(forked, "available", lambda: False)
+    started_report = run_isolated(DossierTask("k", str(dossier), str(tmp_path / "started")), seconds=300,
+                                  memory_mb=4096)
+    assert forked_report["status"] == started_report["status"] == "ok"
+    for name in ("results.json", "report.html"):  # the zygote's throwaway figure leaves no trace in a report
+        assert (tmp_path / "forked" / name).read_bytes() == (tmp_path / "started" / name).read_bytes()

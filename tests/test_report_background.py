@@ -101,3 +101,14 @@ def test_an_input_that_cannot_be_sent_is_computed_from_here():
     helper = Background(lambda data: (os.getpid(), data()), takes_input=True, fork=True)
     helper.send(lambda: "here")  # a lambda: no pickle
     assert helper.result() == (os.getpid(), "here")
+
+
+def test_a_batch_dossier_process_forks_no_helper(monkeypatch):
+    from gsi_assess.report import background
+
+    monkeypatch.setattr(background, "_one_core", False)
+    if not second_core_free():
+        pytest.skip("no second core here to leave free")
+    background.one_core()
+    assert not second_core_free()
+    assert not Background(os.getpid).forked

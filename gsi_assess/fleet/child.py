@@ -14,8 +14,11 @@ import sys
 
 def main() -> int:
     request = json.loads(sys.stdin.read())
+    from ..report.background import one_core
     from .isolation import MEMORY_EXIT
     from .tasks import DossierTask, assess_here
+
+    one_core()
 
     task = DossierTask(**request["task"])
     passphrase = request.get("passphrase")

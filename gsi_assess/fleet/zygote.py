@@ -35,8 +35,10 @@ import signal
 import socket
 import sys
 
-PRELOAD = ("gsi_assess.pipeline", "gsi_assess.fleet.child", "gsi_assess.fleet.tasks", "gsi_assess.report.json_report",
-           "gsi_assess.report.html_report", "matplotlib.figure", "matplotlib.backends.backend_svg")
+PRELOAD = ("gsi_assess.pipeline", "gsi_assess.fleet.child", "gsi_assess.fleet.tasks", "gsi_assess.fleet.redact",
+           "gsi_assess.report.json_report", "gsi_assess.report.html_report", "gsi_assess.report.background",
+           "gsi_assess.uncertainty.assess", "matplotlib.figure", "matplotlib.backends.backend_svg", "matplotlib.contour",
+           "xml.etree.ElementTree", "multiprocessing", "statistics")
 """Modules imported before the first fork (what every dossier with an HTML report imports)."""
 
 CHILD_FAILED = 70
@@ -57,6 +59,42 @@ def _preload() -> None:
     for kind_key in registry._entries:  # make every built-in's specs now, once, not in each child
         for entry in registry.entries(kind_key):
             entry.spec  # noqa: B018 - realises a deferred entry
+    _warm_figures()
+
+
+def _warm_figures() -> None:
+    """Draw and write one throwaway figure with every kind of artist the report's figures use.
+
+    What matplotlib does once per process happens here, once, instead of in every child: font
+    look-up and loading, the raster formats' registration (PIL's plugins, for the rasterised
+    layers), the modules it imports on first use, and the first pass through the SVG writer and
+    :func:`~gsi_assess.report.figures.lean_svg`. Nothing of it enters a figure a child draws: every
+    report figure sets its own style (``figures.STYLE``) and its SVG depends only on what it shows.
+    """
+    import numpy as np
+
+    from ..report import figures
+
+    fig, (ax, bars) = figures.subplots(2, 1, figsize=(3.0, 3.0))
+    figures.margins(fig)
+    x = np.linspace(0.0, 1.0, 12)
+    ax.plot(x, x, linewidth=0.8, label="line", **figures.STYLES[1])
+    ax.step(x, x, where="post", linewidth=1.0)
+    ax.plot(x, x[::-1], linestyle="none", marker="o", markersize=2, rasterized=True)
+    ax.axvspan(0.2, 0.4, color="0.9", zorder=0)
+    ax.text(0.5, 1.02, "phase", ha="center", va="bottom", transform=ax.get_xaxis_transform(), fontsize=8)
+    ax.annotate("point", (0.5, 0.5), textcoords="offset points", xytext=(6, -6), fontsize=8)
+    ax.errorbar([0.3], [0.3], yerr=[0.1], fmt="D", capsize=3)
+    cs = ax.contour(x, x, np.add.outer(x, x), levels=[0.5, 1.0], colors="0.45", linewidths=0.7)
+    ax.clabel(cs, fmt="%.0f", fontsize=7)
+    twin = ax.twinx()
+    twin.tick_params(labelsize=7, colors="0.4")
+    ax.legend(fontsize=8, loc="upper left")
+    ax.set_xlabel("time [s]")
+    bar = bars.bar([0, 1], [1.0, 2.0], 0.4, hatch="//", edgecolor="black", linewidth=0.5, label="bar")
+    bars.bar_label(bar, fmt="%.1f", fontsize=7)
+    bars.set_xticks([0, 1], ["a", "b"], rotation=15)
+    figures.to_svg(fig)
 
 
 def _child(stdin_fd: int, stdout_fd: int, memory_mb: int) -> None:

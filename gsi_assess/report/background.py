@@ -24,11 +24,22 @@ T = TypeVar("T")
 _in_child = False
 """True in a forked helper: it computes its value itself and forks no helper of its own."""
 
+_one_core = False
+"""True in a process that is one of a batch's workers (:func:`one_core`)."""
+
+
+def one_core() -> None:
+    """From now on this process forks no helper: it runs one dossier of a batch, whose workers already
+    keep every core busy, so a helper would only add its fork and copied pages to the vehicle's CPU time."""
+    global _one_core
+    _one_core = True
+
 
 def second_core_free() -> bool:
-    """True where forking a helper can shorten a run: POSIX ``fork``, two or more usable cores, and not
-    a daemonic worker of a process pool (a fleet's workers already keep every core busy)."""
-    if _in_child or not hasattr(os, "fork"):
+    """True where forking a helper can shorten a run: POSIX ``fork``, two or more usable cores, and neither
+    a daemonic worker of a process pool nor a batch's dossier process (:func:`one_core`): a fleet's
+    workers already keep every core busy."""
+    if _in_child or _one_core or not hasattr(os, "fork"):
         return False
     try:
         cores = len(os.sched_getaffinity(0))
