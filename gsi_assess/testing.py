@@ -174,7 +174,16 @@ def _target(plugin: Any) -> _Target:
         dist = points[0].dist
         return _Target(plugin, tuple((ep.name, ep.load()) for ep in points),
                        dist.name if dist is not None else None, dist.version if dist is not None else "unknown")
-    return _Target(plugin, ((plugin, importlib.import_module(plugin)),))
+    try:
+        module = importlib.import_module(plugin)
+    except ModuleNotFoundError as exc:
+        if exc.name is None or not plugin.startswith(exc.name):
+            raise  # the plugin module exists; something it imports does not
+        installed = sorted({ep.name for ep in entry_points(group=PROJECT_NAME)})
+        raise ValueError(f"check_plugin({plugin!r}): no entry point, distribution or importable module of that name "
+                         f"(installed entry points: {', '.join(installed) or 'none'}); give the plugin's "
+                         f"distribution name, its entry-point name, a module path or the module itself") from None
+    return _Target(plugin, ((plugin, module),))
 
 
 def _collect(report: ConformanceReport, name: str, plugin: Any) -> list[tuple[Kind, Any]]:

@@ -250,3 +250,8 @@ def test_the_package_asks_for_model_capabilities_only_through_the_accessor():
                 offending.append(f"{path.relative_to(ROOT)}:{node.lineno}")
     assert offending == []
 
+
+
+def test_a_name_that_is_no_plugin_says_what_check_plugin_accepts():
+    with pytest.raises(ValueError, match=r"no entry point, distribution or importable module.*installed entry points: .*berlingo"):
+        check_plugin("no-such-plugin")
