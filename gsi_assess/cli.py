@@ -291,11 +291,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _normalise(argv: list[str], parser: argparse.ArgumentParser) -> list[str]:
-    """Allow ``gsi-assess DOSSIER.yaml`` as a shorthand for ``gsi-assess run DOSSIER.yaml``."""
+    """Allow ``gsi-assess DOSSIER.yaml`` as a shorthand for ``gsi-assess run DOSSIER.yaml``, also after
+    the top-level flags (``gsi-assess -v DOSSIER.yaml``)."""
     commands = {name for action in parser._actions if isinstance(action, argparse._SubParsersAction)
                 for name in action.choices}
-    if argv and not argv[0].startswith("-") and argv[0] not in commands:
-        return ["run", *argv]
+    flags = {option for action in parser._actions if action.nargs == 0 for option in action.option_strings}
+    first = 0
+    while first < len(argv) and argv[first] in flags:
+        first += 1
+    if first < len(argv) and not argv[first].startswith("-") and argv[first] not in commands:
+        return [*argv[:first], "run", *argv[first:]]
     return argv
 
 

@@ -64,6 +64,21 @@ def test_every_parser_has_the_common_options():
         assert "--version" in parser._option_string_actions, parser.prog
 
 
+@pytest.mark.parametrize("argv, expected", [
+    (["d.yaml"], ["run", "d.yaml"]),
+    (["-v", "d.yaml", "-o", "out"], ["-v", "run", "d.yaml", "-o", "out"]),
+    (["--quiet", "d.yaml"], ["--quiet", "run", "d.yaml"]),
+    (["-v", "run", "d.yaml"], ["-v", "run", "d.yaml"]),
+    (["validate", "d.yaml"], ["validate", "d.yaml"]),
+])
+def test_a_bare_dossier_means_run_also_after_the_top_level_flags(argv, expected):
+    from gsi_assess.cli import _normalise
+
+    parser = build_parser()
+    assert _normalise(argv, parser) == expected
+    assert parser.parse_args(expected).handler
+
+
 def test_plugins_listing_uses_english_plurals(capsys):
     assert main(["plugins"]) == 0
     out = capsys.readouterr().out
