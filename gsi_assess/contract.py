@@ -513,6 +513,7 @@ class RunCache:
 
     def __init__(self) -> None:
         self._values: dict[Any, Any] = {}
+        self._on_close: list[Callable[[], Any]] = []
 
     def get(self, key: Any, compute: Callable[[], Any]) -> Any:
         """The value cached under ``key``, computed by ``compute()`` the first time it is asked for."""
@@ -522,6 +523,23 @@ class RunCache:
 
     def __contains__(self, key: Any) -> bool:
         return key in self._values
+
+    def on_close(self, release: Callable[[], Any]) -> None:
+        """Have :meth:`close` call ``release()`` (stop a helper process a writer started, say)."""
+        self._on_close.append(release)
+
+    def close(self) -> None:
+        """Release what writers began (:meth:`on_close`), last registered first; the pipeline calls it
+        once the writers are done or the run failed. Each release runs even if one before it raised."""
+        releases, self._on_close = self._on_close[::-1], []
+        errors = []
+        for release in releases:
+            try:
+                release()
+            except BaseException as exc:  # noqa: BLE001 - every release runs; the first error is raised after
+                errors.append(exc)
+        if errors:
+            raise errors[0]
 
 
 @dataclass(frozen=True)
@@ -640,6 +658,14 @@ class ReportWriterSpec(Spec):
     authority's key. The pipeline then loads the key from the authority's
     settings before any computation (a run without one is refused, naming the
     writer) and passes it as ``report.signer`` and ``report.signing``.
+
+    ``start(report)`` (optional) runs for every writer that has one, after the
+    computation and before the first ``write()``: a writer may begin there
+    what ``write()`` finishes (a slow rendering in a helper process, say, while
+    the other writers write), keeping it in ``report.cache`` and registering
+    its clean-up with ``report.cache.on_close`` (run when the writers are done
+    or the run fails). It returns nothing, and a problem of the input is left
+    to ``write()`` to report, so the run's messages do not depend on it.
     """
 
     kind: ClassVar[str] = "report_writer"
@@ -648,11 +674,13 @@ class ReportWriterSpec(Spec):
     description: str = ""
     check: Callable[["LoadedDossier", "RunContext"], None] | None = None
     signs: bool = False
+    start: Callable[[ReportInput], None] | None = None
 
     def validate(self) -> None:
         super().validate()
         _check_callable(self.write, f"report writer {self.name!r}: write", 2)
         _check_callable(self.check, f"report writer {self.name!r}: check", 2, optional=True)
+        _check_callable(self.start, f"report writer {self.name!r}: start", 1, optional=True)
         if not isinstance(self.signs, bool):
             raise SpecError(f"report writer {self.name!r}: signs must be True or False, got {self.signs!r}")
 

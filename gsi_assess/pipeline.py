@@ -935,15 +935,27 @@ def write_into(staging: Path, plan: Plan, report: ReportInput) -> list[str]:
 
     names: list[str] = []
     with io_errors_as_user_errors("assessment outputs", staging.parent):
-        for name, writer in plan.writers:
-            with plan.context.progress.step(f"write {name}"):
-                names.extend(_run_writer(plan, writer, report, staging))
+        try:
+            for name, writer in plan.writers:
+                if writer.spec.start is not None:
+                    with plan.context.progress.step(f"start {name}"), \
+                            guarded(writer, "start()", field=_writer_field(plan, writer), file=_where(plan)):
+                        writer.spec.start(report)
+            for name, writer in plan.writers:
+                with plan.context.progress.step(f"write {name}"):
+                    names.extend(_run_writer(plan, writer, report, staging))
+        finally:
+            report.cache.close()
     return names
+
+
+def _writer_field(plan: Plan, writer: Entry) -> str:
+    return f"outputs.writers[{[w for _, w in plan.writers].index(writer)}]"
 
 
 def _run_writer(plan: Plan, writer: Entry, report: ReportInput, staging: Path) -> list[str]:
     """One writer's files (names relative to ``staging``), checked against the writer contract."""
-    where = f"outputs.writers[{[w for _, w in plan.writers].index(writer)}]"
+    where = _writer_field(plan, writer)
     with guarded(writer, "write()", field=where, file=_where(plan)):
         names = writer.spec.write(report, staging)
     if not isinstance(names, (list, tuple)) or not all(isinstance(n, str) for n in names):

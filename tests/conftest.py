@@ -71,6 +71,21 @@ def copy_example(target_dir: Path) -> Path:
     return target_dir / EXAMPLE.name
 
 
+def light_dossier(folder: Path, seed: int) -> tuple[Path, dict]:
+    """A light dossier (one generated fleet vehicle, no search) written into ``folder``: its path and content."""
+    import importlib.util
+
+    import yaml
+
+    spec = importlib.util.spec_from_file_location(f"make_fleet_{seed}", REPO / "examples" / "fleet" / "make_fleet.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    fleet = module.write_fleet(folder, count=1, seed=seed, search=False)
+    entry = yaml.safe_load(fleet.read_text(encoding="utf-8"))["dossiers"][0]
+    path = folder / entry["dossier"]
+    return path, yaml.safe_load(path.read_text(encoding="utf-8"))
+
+
 @pytest.fixture
 def example_copy(tmp_path) -> Path:
     """A private copy of the example dossier (and its data files) to edit."""

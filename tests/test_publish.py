@@ -17,7 +17,6 @@ import yaml
 from gsi_assess.cli import main
 from gsi_assess.publish import JOURNAL, LOCK_FILE, MARKER, OUTPUTS_MANIFEST, publishing
 
-REPO = Path(__file__).resolve().parents[1]
 
 SLOW_WRITER = '''
 import os, time
@@ -42,15 +41,10 @@ def gsi_assess_report_writers():
 @pytest.fixture(scope="module")
 def light(tmp_path_factory):
     """Two light dossiers (no search) that differ only in their report number, and a slow writer plugin."""
-    import importlib.util
+    from conftest import light_dossier
 
     folder = tmp_path_factory.mktemp("light")
-    spec = importlib.util.spec_from_file_location("make_fleet_publish", REPO / "examples" / "fleet" / "make_fleet.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    fleet = module.write_fleet(folder, count=1, seed=3, search=False)
-    entry = yaml.safe_load(fleet.read_text(encoding="utf-8"))["dossiers"][0]
-    base = yaml.safe_load((folder / entry["dossier"]).read_text(encoding="utf-8"))
+    _, base = light_dossier(folder, seed=3)
     dossiers = {}
     for tag in ("A", "B"):
         d = dict(base, assessment={**base["assessment"], "report_number": f"RUN-{tag}"},

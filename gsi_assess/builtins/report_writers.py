@@ -21,6 +21,12 @@ def _write_html(report, staging):
     return write_html(report, staging)
 
 
+def _start_pdf(report):
+    from gsi_assess.report.pdf_report import start_pdf
+
+    start_pdf(report)
+
+
 def _write_pdf(report, staging):
     from gsi_assess.report.pdf_report import write_pdf
 
@@ -32,6 +38,5 @@ def gsi_assess_report_writers():
     return [
         ReportWriterSpec("json", _write_json, _DESCRIBED["json"]),
         ReportWriterSpec("html", _write_html, _DESCRIBED["html"]),
-        ReportWriterSpec("pdf", _write_pdf, _DESCRIBED["pdf"],
-                         signs=True),
+        ReportWriterSpec("pdf", _write_pdf, _DESCRIBED["pdf"], signs=True, start=_start_pdf),
     ]

@@ -71,6 +71,7 @@ class SignedRendering:
         self.signer, self.signing, self.fixed_time = signer, signing, fixed_time
         self.location = signing.location or location or None
         self.when = dt.datetime.now(dt.timezone.utc).replace(microsecond=0)
+        self._sent = False
         self._job = Background(self._render, takes_input=True, warm_up=_import_weasyprint)
 
     def _render(self, job) -> tuple[bytes, bytes | None]:
@@ -85,14 +86,20 @@ class SignedRendering:
             stamp = None
         return pdf, stamp
 
+    def send(self, html: str, attachments) -> None:
+        """Give the helper what to render; it lays out the PDF while this process goes on with other work."""
+        self._job.send((html, attachments))
+        self._sent = True
+
     def finish(self, html: str, attachments, progress=None) -> bytes:
-        """The signed PDF of ``html`` with ``attachments``."""
+        """The signed PDF of ``html`` with ``attachments`` (those given to :meth:`send`, if it was called)."""
         from ..progress import SILENT
         from ..signing.pdf import prepare_signing, sign_pdf
 
         progress = progress or SILENT
         with progress.step("render PDF"):
-            self._job.send((html, attachments))
+            if not self._sent:
+                self.send(html, attachments)
             try:
                 prepare_signing()
             except BaseException:
@@ -119,24 +126,67 @@ def render_and_sign(html: str, attachments, signer, signing, *, fixed_time, loca
         html, attachments, progress)
 
 
-def write_pdf(report, staging: Path) -> list[str]:
-    """Write the signed report.pdf, signed with the authority's key (``report.signer``)."""
-    from ..signing.manifest import build_manifest
-    from .html_report import render_html
+_STARTED = ("pdf_report", "started")
+"""Key of the run cache (``report.cache``) under which :func:`start_pdf` leaves the rendering it began."""
 
-    d = report.dossier.dossier
+
+def _signed_inputs(report):
+    """The key and settings the report is signed with (:class:`UserError` naming the writer if none)."""
     signer, signing = report.signer, report.signing
     if signer is None or signing is None:
         raise report.error("the pdf writer signs its report, but no signing key is configured",
                            field="outputs.writers",
                            hint="the authority gives its key with --settings FILE or a TEST key with --test-pki DIR")
+    return signer, signing
+
+
+def _rendering_for(report, signer, signing) -> SignedRendering:
+    d = report.dossier.dossier
     report_day = dt.datetime.combine(d.assessment.report_date, dt.time(12, 0), tzinfo=dt.timezone.utc)
-    rendering = SignedRendering(signer, signing, fixed_time=report_day, location=d.assessment.place)
+    return SignedRendering(signer, signing, fixed_time=report_day, location=d.assessment.place)
+
+
+def _document(report, signer) -> tuple[str, list]:
+    """The PDF's HTML and its attachments."""
+    from ..signing.manifest import build_manifest
+    from .html_report import render_html
+
+    attachments = attachments_for(report)
+    return render_html(report, for_pdf=True, manifest=build_manifest(attachments), signer=signer), attachments
+
+
+def start_pdf(report) -> None:
+    """Begin the signed report before the other writers write: its HTML and attachments are built now
+    and handed to the helper that lays out the PDF (:class:`SignedRendering`), which then works while
+    the other writers write (report.html, results.json). Whatever goes wrong here is left to
+    :func:`write_pdf`, which does the same work again and reports it."""
     try:
-        attachments = attachments_for(report)
-        html = render_html(report, for_pdf=True, manifest=build_manifest(attachments), signer=signer)
-    except BaseException:
+        signer, signing = _signed_inputs(report)
+    except Exception:  # noqa: BLE001 - write_pdf refuses the run with this message
+        return
+    rendering = _rendering_for(report, signer, signing)
+    report.cache.on_close(rendering.close)
+    try:
+        html, attachments = _document(report, signer)
+    except Exception:  # noqa: BLE001 - write_pdf builds the document again and raises this error there
         rendering.close()
-        raise
+        return
+    rendering.send(html, attachments)
+    report.cache.get(_STARTED, lambda: (rendering, html, attachments))
+
+
+def write_pdf(report, staging: Path) -> list[str]:
+    """Write the signed report.pdf, signed with the authority's key (``report.signer``)."""
+    signer, signing = _signed_inputs(report)
+    started = report.cache.get(_STARTED, lambda: None)
+    if started is not None:
+        rendering, html, attachments = started
+    else:
+        rendering = _rendering_for(report, signer, signing)
+        try:
+            html, attachments = _document(report, signer)
+        except BaseException:
+            rendering.close()
+            raise
     (staging / REPORT_FILE).write_bytes(rendering.finish(html, attachments, report.progress))
     return [REPORT_FILE]
