@@ -26,6 +26,7 @@ then exit status). The zygote ends when the worker's end of the socket closes.
 from __future__ import annotations
 
 import contextlib
+import gc
 import importlib
 import json
 import os
@@ -95,6 +96,34 @@ def _warm_figures() -> None:
     bars.bar_label(bar, fmt="%.1f", fontsize=7)
     bars.set_xticks([0, 1], ["a", "b"], rotation=15)
     figures.to_svg(fig)
+    _warm_svgplot()
+
+
+def _warm_svgplot() -> None:
+    """Load the font metrics :mod:`~gsi_assess.report.svgplot` measures labels with (every printable
+    ASCII character but tab and line breaks) and write one chart of each kind of artist, once, here."""
+    import string
+
+    import numpy as np
+
+    from ..report import svgplot
+
+    svgplot.text_width(string.digits + string.ascii_letters + string.punctuation + " ", svgplot.FONT_SIZE)
+    chart = svgplot.Figure(3.0, 2.0)
+    ax = chart.add_axes(left=0.5, right=0.4, top=0.1, bottom=0.4)
+    x = np.linspace(0.0, 1.0, 12)
+    ax.line(x, x, label="line", linestyle="--", marker="o", markersize=2)
+    ax.line(x, x[::-1], step=True)
+    ax.band(x, x - 0.1, x + 0.1, color="#1f5fa8", alpha=0.2, label="band")
+    ax.points([0.5], [0.5], marker="X", label="point")
+    ax.errorbar(0.5, 0.5, 0.4, 0.6, color="#c0392b", label="interval")
+    ax.hline(0.5, linestyle=":")
+    ax.vspan(0.2, 0.4, color="0.9")
+    ax.annotate(0.5, 0.5, "point", dx_pt=6, dy_pt=-6, va="top")
+    ax.xlabel, ax.ylabel = "time [s]", "speed [km/h]"
+    ax.legend(loc="upper left")
+    ax.twin().line(x, 2 * x)
+    chart.svg()
 
 
 def _child(stdin_fd: int, stdout_fd: int, memory_mb: int) -> None:
@@ -127,6 +156,10 @@ def _child(stdin_fd: int, stdout_fd: int, memory_mb: int) -> None:
 def serve(control: socket.socket) -> None:
     """The zygote's loop: fork a child per request, answer its process id and, when it ends, its exit status."""
     _preload()
+    # Everything imported so far lives as long as the zygote: moved out of the collector's view, a
+    # child's collections neither walk it nor write to (and so copy) the pages it shares with the zygote.
+    gc.collect()
+    gc.freeze()
     sys.stdout.flush()
     control.send(b"ready")
     selector = selectors.DefaultSelector()

@@ -1,16 +1,20 @@
-"""Figures for the reports, rendered by matplotlib as deterministic SVG text.
+"""Figures for the reports, as deterministic SVG text.
 
 Colours and line styles are chosen to survive black-and-white printing.
 
-What a figure costs is mostly matplotlib's work per artist and the PDF renderer's work per SVG
-element, so the figures are kept lean: each is drawn once per run (the writers share them), in
-one pass (margins are set per figure instead of a second, measuring ``bbox_inches="tight"``
-pass), on a figure pyplot does not manage (nothing to clear or close afterwards: clearing a figure
-re-creates every axis it had), traces longer than the figure can show are thinned to the extremes
-of each display column (:func:`display_trace`), dense point clouds are rasterised, lines and text
-stay vector, and the SVG is written with the same drawing in fewer, simpler elements
-(:func:`lean_svg`).
-"""
+Charts of lines, steps, bands and markers on linear axes (speed trace, gears, engine speed, Pareto
+front, saving against compliance) are written directly by :mod:`.svgplot`, in the report's style and with matplotlib's tick
+placement, at a small fraction of matplotlib's cost per axes and tick; the others (contours, bars
+with hatches, calibration and validation figures) are drawn by matplotlib.
+
+What a matplotlib figure costs is mostly matplotlib's work per artist and the PDF renderer's work
+per SVG element, so those figures are kept lean: each is drawn once per run (the writers share
+them), in one pass (margins are set per figure instead of a second, measuring
+``bbox_inches="tight"`` pass), on a figure pyplot does not manage (nothing to clear or close
+afterwards: clearing a figure re-creates every axis it had), traces longer than the figure can
+show are thinned to the extremes of each display column (:func:`display_trace`), dense point
+clouds are rasterised, lines and text stay vector, and the SVG is written with the same drawing in
+fewer, simpler elements (:func:`lean_svg`)."""
 
 from __future__ import annotations
 
@@ -229,42 +233,51 @@ def cycle_figure(cycle) -> str:
 
 
 def _draw_cycle(cycle) -> str:
-    fig, ax = subplots(figsize=(7.2, 2.6))
-    margins(fig, left=0.6, top=0.3)
-    ax.plot(*display_trace(cycle.time_s, m_s_to_kmh(cycle.speed_m_s)), color="black", linewidth=0.8)
+    from . import svgplot
+
+    fig = svgplot.Figure(7.2, 2.6)
+    ax = fig.add_axes(**{**MARGINS_IN, "left": 0.6, "top": 0.3})
     for k, phase in enumerate(cycle.phases):
         if k % 2 == 1:
-            ax.axvspan(phase.start_s, phase.end_s, color="0.9", zorder=0)
+            ax.vspan(phase.start_s, phase.end_s, color="0.9")
         ax.text((phase.start_s + phase.end_s) / 2, 1.02, phase.label or phase.name, ha="center", va="bottom",
-                transform=ax.get_xaxis_transform(), fontsize=8)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("speed [km/h]")
-    ax.set_xlim(0, cycle.duration_s)
-    ax.set_ylim(bottom=0)
-    return to_svg(fig)
+                y_axes=True, size=8)
+    ax.line(*display_trace(cycle.time_s, m_s_to_kmh(cycle.speed_m_s)), color="black", linewidth=0.8)
+    ax.xlabel, ax.ylabel = "time [s]", "speed [km/h]"
+    ax.xlim = [0, cycle.duration_s]
+    ax.ylim = [0, None]
+    return fig.svg()
+
+
+def _line_style(k: int) -> dict:
+    """The ``k``-th of :data:`STYLES` as :meth:`svgplot.Axes.line` arguments."""
+    style = STYLES[k % len(STYLES)]
+    return {"color": style["color"], "linestyle": style["linestyle"]}
 
 
 def gear_figure(traces: dict, window_s: tuple[float, float]) -> str:
-    """Gear engaged per schedule over a time window (the study's Figure 5)."""
+    """Gear engaged per schedule over a time window (the study's Figure 5), with the road speed in grey."""
+    from . import svgplot
+
     names = list(traces)
-    fig, axes = subplots(len(names), 1, figsize=(7.2, 1.0 + 0.9 * len(names)), sharex=True, squeeze=False)
-    margins(fig, left=0.35 + 0.075 * max(map(len, names)), right=0.4, top=0.1)
-    for k, (ax, name) in enumerate(zip(axes[:, 0], names)):
+    fig = svgplot.Figure(7.2, 1.0 + 0.9 * len(names))
+    panels = fig.stacked_axes(len(names), **{**MARGINS_IN, "left": 0.35 + 0.075 * max(map(len, names)),
+                                             "right": 0.4, "top": 0.1})
+    for k, (ax, name) in enumerate(zip(panels, names)):
         tr = traces[name]
         t = tr["time_s"]
         mask = (t >= window_s[0]) & (t < window_s[1])
-        ax.step(*display_trace(t[mask], tr["gear"][mask]), where="post", linewidth=1.0, **STYLES[k % len(STYLES)])
-        ax.set_ylabel(name, rotation=0, ha="right", va="center")
+        ax.line(*display_trace(t[mask], tr["gear"][mask]), step=True, linewidth=1.0, **_line_style(k))
+        ax.ylabel, ax.ylabel_horizontal = name, True
         top = int(np.max(tr["gear"])) if len(tr["gear"]) else 1
-        ax.set_yticks(range(0, top + 1))
-        ax.set_ylim(-0.3, top + 0.3)
-        speed_ax = ax.twinx()
-        speed_ax.plot(*display_trace(t[mask], m_s_to_kmh(tr["speed_m_s"][mask])), color="0.6", linewidth=0.6)
-        speed_ax.set_ylim(bottom=0)
-        speed_ax.grid(False)
-        speed_ax.tick_params(labelsize=7, colors="0.4")
-    axes[-1, 0].set_xlabel("time [s]  (grey: speed [km/h], right axis; gear 0 = no gear engaged)")
-    return to_svg(fig)
+        ax.yticks = (range(0, top + 1), None)
+        ax.ylim = [-0.3, top + 0.3]
+        speed_ax = ax.twin()
+        speed_ax.line(*display_trace(t[mask], m_s_to_kmh(tr["speed_m_s"][mask])), color="0.6", linewidth=0.6)
+        speed_ax.ylim = [0, None]
+        speed_ax.tick_size, speed_ax.tick_color = 7, svgplot.grey("0.4")
+    panels[-1].xlabel = "time [s]  (grey: speed [km/h], right axis; gear 0 = no gear engaged)"
+    return fig.svg()
 
 
 def engine_speed_figure(traces: dict, window_s: tuple[float, float], idle_rpm: float | None = None) -> str:
@@ -275,19 +288,20 @@ def engine_speed_figure(traces: dict, window_s: tuple[float, float], idle_rpm: f
     open and the engine idles (the simulation counts idle fuel there): it is drawn at idle, so
     that no line shows an engine turning below its idle speed.
     """
-    fig, ax = subplots(figsize=(7.2, 2.8))
-    margins(fig)
+    from . import svgplot
+
+    fig = svgplot.Figure(7.2, 2.8)
+    ax = fig.add_axes(**MARGINS_IN)
     for k, (name, tr) in enumerate(traces.items()):
         t = tr["time_s"]
         mask = (t >= window_s[0]) & (t < window_s[1])
         rpm = rad_s_to_rpm(tr["engine_speed_rad_s"][mask])
         if idle_rpm is not None:
             rpm = np.maximum(rpm, idle_rpm)
-        ax.plot(*display_trace(t[mask], rpm), linewidth=1.0, label=name, **STYLES[k % len(STYLES)])
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("engine speed [rpm]")
+        ax.line(*display_trace(t[mask], rpm), linewidth=1.0, label=name, **_line_style(k))
+    ax.xlabel, ax.ylabel = "time [s]", "engine speed [rpm]"
     ax.legend(ncol=len(traces), fontsize=8, loc="upper left")
-    return to_svg(fig)
+    return fig.svg()
 
 
 def fuel_bar_figure(schedules: dict, phases: list) -> str:
@@ -316,37 +330,37 @@ def pareto_figure(fronts: list[tuple[str, list]], schedules: dict) -> str:
 
     :param fronts: (strategy name, its Pareto points: objects with ``fuel_g`` [g] and ``mean_reserve_Nm`` [N·m]).
     """
-    fig, ax = subplots(figsize=(7.2, 3.4))
-    margins(fig, left=0.7)
+    from . import svgplot
+
+    fig = svgplot.Figure(7.2, 3.4)
+    ax = fig.add_axes(**{**MARGINS_IN, "left": 0.7})
     markers = {"grid": ("-", "o", "0.2"), "genetic": ("--", "^", "#1f5fa8")}
     for strategy, pareto in fronts:
         if pareto:
-            line, marker, colour = markers.get(strategy, ("-", ".", "0.5"))
-            ax.plot([p.fuel_g["total"] for p in pareto], [p.mean_reserve_Nm for p in pareto],
-                    linestyle=line, marker=marker, markersize=2.5, linewidth=0.8, color=colour,
-                    label=f"Pareto front ({strategy})", rasterized=True)
+            line, marker, colour = markers.get(strategy, ("-", "o", "0.5"))
+            ax.line([p.fuel_g["total"] for p in pareto], [p.mean_reserve_Nm for p in pareto], linestyle=line,
+                    marker=marker, markersize=2.5, linewidth=0.8, color=colour, label=f"Pareto front ({strategy})")
     flagged = False
-    for k, (name, s) in enumerate(schedules.items()):
+    for name, s in schedules.items():
         if s.torque_reserve.mean_Nm is None:
             continue
         # A schedule that misses the constraints (infeasible samples, too low a post-upshift speed) is
         # drawn in red with a cross, and named so in the legend: it is not a candidate.
         fails = not s.meets_constraints
-        ax.plot(s.fuel_g["total"], s.torque_reserve.mean_Nm, marker="X" if fails else ("s" if s.origin == "search" else "D"),
-                markersize=7 if fails else 6, markerfacecolor="#c0392b" if fails else "white",
-                markeredgecolor="#c0392b" if fails else "black", linestyle="none", zorder=5,
-                label="misses the constraints" if fails and not flagged else None)
+        x, y = s.fuel_g["total"], s.torque_reserve.mean_Nm
+        ax.points(x, y, marker="X" if fails else ("s" if s.origin == "search" else "D"),
+                  markersize=7 if fails else 6, face="#c0392b" if fails else "white",
+                  edge="#c0392b" if fails else "black", label="misses the constraints" if fails and not flagged else None)
         flagged = flagged or fails
         # Labels sit below and right of their marker: every assessed schedule lies on or below the front
         # (which rises to the right), so that side is clear of it and of the marker.
-        ax.annotate(name + (" (misses constraints)" if fails else ""), (s.fuel_g["total"], s.torque_reserve.mean_Nm),
-                    textcoords="offset points", xytext=(6, -6), ha="left", va="top", fontsize=8,
-                    color="#c0392b" if fails else "black", zorder=6)
-    ax.margins(x=0.05, y=0.14)  # room below the lowest marker for its label
-    ax.set_xlabel("fuel over the cycle [g]")
-    ax.set_ylabel("mean torque reserve under traction [N·m]")
+        ax.annotate(x, y, name + (" (misses constraints)" if fails else ""), dx_pt=6, dy_pt=-6, ha="left", va="top",
+                    size=8, color="#c0392b" if fails else "black")
+    ax.margins = (0.05, 0.14)  # room below the lowest marker for its label
+    ax.xlabel = "fuel over the cycle [g]"
+    ax.ylabel = "mean torque reserve under traction [N·m]"
     ax.legend(fontsize=8, loc="lower right")
-    return to_svg(fig)
+    return fig.svg()
 
 
 def bsfc_figure(model, vehicle, traces: dict, gear: int = 3, every: int = 5) -> str:

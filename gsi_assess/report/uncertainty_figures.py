@@ -29,25 +29,27 @@ def savings_interval_figure(cycle_result) -> str | None:
 
 def compliance_figure(driver_cycle, default_compliance: float | None) -> str:
     """The real-world saving against compliance: mean and 5th–95th percentile band of the simulated drivers."""
-    fig, ax = figures.subplots(figsize=(7.2, 2.8))
+    from . import svgplot
+
+    fig = svgplot.Figure(7.2, 2.8)
+    ax = fig.add_axes(**{**figures.MARGINS_IN, "left": 0.6, "bottom": 0.45})
     curve = driver_cycle.compliance_curve
     x = np.array([p.compliance for p in curve]) * 100.0
     mean = np.array([p.saving_pct.mean for p in curve])
-    ax.fill_between(x, [p.saving_pct.p5 for p in curve], [p.saving_pct.p95 for p in curve], color="#1f5fa8",
-                    alpha=0.2, linewidth=0, label="5th–95th percentile of drivers")
-    ax.plot(x, mean, color="#1f5fa8", linewidth=1.5, label="mean")
-    ax.axhline(driver_cycle.deterministic_saving_pct, color="black", linestyle="--", linewidth=0.8,
-               label=f"every advice followed at once ({driver_cycle.deterministic_saving_pct:.2f} %)")
+    ax.band(x, [p.saving_pct.p5 for p in curve], [p.saving_pct.p95 for p in curve], color="#1f5fa8", alpha=0.2,
+            label="5th–95th percentile of drivers")
+    ax.line(x, mean, color="#1f5fa8", linewidth=1.5, label="mean")
+    ax.hline(driver_cycle.deterministic_saving_pct, color="black", linestyle="--", linewidth=0.8,
+             label=f"every advice followed at once ({driver_cycle.deterministic_saving_pct:.2f} %)")
     if default_compliance is not None:
         s = driver_cycle.saving_pct["total"]
-        ax.errorbar([default_compliance * 100.0], [s.mean], yerr=[[s.mean - s.p5], [s.p95 - s.mean]], fmt="s",
-                    color="#c0392b", capsize=4, markersize=5, label=f"assessed drivers ({s.mean:.2f} %)")
-    ax.set_xlim(0, 100)
-    ax.set_xlabel("compliance: share of advice followed [%]")
-    ax.set_ylabel(f"saving against {driver_cycle.fallback} [%]")
+        ax.errorbar(default_compliance * 100.0, s.mean, s.p5, s.p95, color="#c0392b", marker="s", capsize=4,
+                    markersize=5, label=f"assessed drivers ({s.mean:.2f} %)")
+    ax.xlim = [0, 100]
+    ax.xlabel = "compliance: share of advice followed [%]"
+    ax.ylabel = f"saving against {driver_cycle.fallback} [%]"
     ax.legend(fontsize=7, loc="lower right", frameon=False)
-    figures.margins(fig, left=0.6, bottom=0.45)
-    return figures.to_svg(fig)
+    return fig.svg()
 
 
 def figure_set(result) -> dict:

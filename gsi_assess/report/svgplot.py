@@ -1,0 +1,586 @@
+"""Line, step and band charts on linear axes, written as SVG text directly.
+
+matplotlib builds a Python object for every artist, tick, tick label and grid line of a figure and
+then walks them to write its SVG; for a chart of a few lines that fixed cost (tens of milliseconds
+per axes) is nearly all a figure costs, and a fleet draws several such charts per vehicle. This
+module writes the same kind of chart in one pass over the data: the report's look
+(:data:`~gsi_assess.report.figures.STYLE`: DejaVu Sans 9 pt, light grid, black frame, matplotlib's
+tick placement, dash patterns, legend layout), as lean SVG (presentation attributes, no groups
+but the clipped plot area), text as ``<text>``.
+
+Coordinates: the figure's size is given in inches and written in points (72 per inch), the SVG's
+y axis pointing down as in matplotlib's SVG. Axes are placed by their margins [in] like
+:func:`~gsi_assess.report.figures.margins`; their limits are the data's range with 5 % added on each
+side (matplotlib's default margins) unless set; ticks come from :class:`matplotlib.ticker.MaxNLocator`
+with the steps and tick density of matplotlib's default locator, so they are the ticks the same data
+gets from matplotlib.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from markupsafe import escape
+
+from ..errors import clean_text
+
+PT_PER_IN = 72.0
+FONT = "DejaVu Sans"
+FONT_SIZE = 9.0
+TICK_PT = 3.5
+"""Length of a tick mark [pt]; tick labels sit as far again beyond it (matplotlib's defaults)."""
+LABEL_PAD_PT = 4.0
+"""Space between the tick labels and the axis label [pt]."""
+ASCENT_EM = 0.76
+"""Height of a label's digits and capitals above its baseline [em] (DejaVu Sans)."""
+DESCENT_EM = 0.24
+"""Depth of a label's descenders below its baseline [em] (DejaVu Sans)."""
+CENTER_EM = 0.365
+"""Offset from a line of digits' vertical centre to its baseline [em]."""
+GRID = {"stroke": "#b0b0b0", "stroke-opacity": "0.3", "stroke-width": "0.8", "stroke-linecap": "square"}
+DASHES = {"-": None, "--": (3.7, 1.6), "-.": (6.4, 1.6, 1.0, 1.6), ":": (1.0, 1.65)}
+"""Dash patterns in units of the line width (matplotlib's, which scales them with the width)."""
+MARGIN = 0.05
+"""Fraction of the data range added on each side of automatic limits."""
+SIMPLIFY_PT = 0.05
+"""Largest distance [pt] a drawn line may deviate from the line through all its points (:func:`simplify`):
+0.018 mm, below what print (0.04 mm a dot at 600 dpi) or a screen at the page's size can show."""
+
+
+def grey(level: str | float) -> str:
+    """A matplotlib grey level (``"0.6"``: 0 black … 1 white) as an SVG colour; other colours unchanged."""
+    try:
+        value = float(level)
+    except ValueError:
+        return str(level)
+    return "#{0:02x}{0:02x}{0:02x}".format(round(value * 255))
+
+
+MISSING_GLYPH_EM = 0.6
+"""Width assumed for a character the font has no glyph for [em] (about an average letter's)."""
+
+
+@functools.lru_cache(maxsize=1024)
+def _advance_em(char: str) -> float:
+    from matplotlib import font_manager
+    from matplotlib.ft2font import LoadFlags
+
+    font = font_manager.get_font(font_manager.findfont(FONT))
+    if font.get_char_index(ord(char)) == 0:
+        return MISSING_GLYPH_EM
+    font.set_size(100.0, 72)
+    return font.load_char(ord(char), flags=LoadFlags.NO_HINTING).linearHoriAdvance / 65536 / 100.0
+
+
+def text_width(text: str, size: float) -> float:
+    """Width [pt] of ``text`` set in DejaVu Sans at ``size`` [pt] (sum of the glyphs' advances)."""
+    return size * sum(_advance_em(c) for c in text)
+
+
+def _num(value: float) -> str:
+    text = f"{value:.2f}".rstrip("0").rstrip(".")
+    return "0" if text == "-0" else text
+
+
+def _attrs(attributes: dict) -> str:
+    return "".join(f' {k}="{escape(str(v))}"' for k, v in attributes.items() if v is not None)
+
+
+def _dash(style, width: float) -> str | None:
+    pattern = DASHES[style] if isinstance(style, str) else style[1]
+    if pattern is None:
+        return None
+    return ",".join(_num(d * width) for d in pattern)
+
+
+def tick_labels(values) -> list[str]:
+    """Tick values as labels with as many decimals as the finest of them needs (matplotlib's plain
+    format: 0.0, 0.5, 1.0; minus as U+2212)."""
+    values = [float(v) for v in values]
+    decimals = 0
+    while decimals < 6 and any(abs(v - round(v, decimals)) > 1e-9 * max(1.0, abs(v)) for v in values):
+        decimals += 1
+    out = []
+    for v in values:
+        text = f"{v:.{decimals}f}"
+        if float(text) == 0:
+            text = text.lstrip("-")
+        out.append(text.replace("-", "\u2212"))
+    return out
+
+
+def auto_ticks(low: float, high: float, length_pt: float, spacing_em: float) -> np.ndarray:
+    """matplotlib's default ticks of a view [low, high] on an axis ``length_pt`` long: as many as fit one
+    per ``spacing_em`` tick-label heights (3 along x, 2 along y), at most 9, on steps of 1, 2, 2.5 or 5."""
+    from matplotlib.ticker import MaxNLocator
+
+    bins = int(np.clip(math.floor(length_pt / (FONT_SIZE * spacing_em)), 1, 9))
+    ticks = MaxNLocator(nbins=bins, steps=[1, 2, 2.5, 5, 10], min_n_ticks=2).tick_values(low, high)
+    tolerance = 1e-10 * (high - low)
+    return ticks[(ticks >= low - tolerance) & (ticks <= high + tolerance)]
+
+
+@dataclass
+class _Artist:
+    kind: str
+    x: np.ndarray
+    y: np.ndarray
+    style: dict
+    label: str | None = None
+    extra: dict = field(default_factory=dict)
+
+
+class Axes:
+    """One plot area of a :class:`Figure`: artists in data coordinates, drawn when the figure is written."""
+
+    def __init__(self, figure: "Figure", left: float, top: float, right: float, bottom: float) -> None:
+        self.figure = figure
+        self.left, self.top, self.right, self.bottom = left, top, right, bottom  # [pt], y down
+        self.artists: list[_Artist] = []
+        self.xlim: list[float | None] = [None, None]
+        self.ylim: list[float | None] = [None, None]
+        self.xticks: tuple | None = None
+        self.yticks: tuple | None = None
+        self.xlabel = self.ylabel = None
+        self.ylabel_horizontal = False
+        self.grid = True
+        self.show_xticklabels = True
+        self.side = "left"
+        self.tick_size = FONT_SIZE
+        self.tick_color = "#000000"
+        self.legend_spec: dict | None = None
+        self.texts: list[tuple] = []
+        self.twins: list[Axes] = []
+        self.margins = (MARGIN, MARGIN)
+        """Fraction of the data range added on each side of automatic x and y limits."""
+        self.sharex: Axes | None = None
+        self.shared: list[Axes] = [self]
+        """Axes whose x range is this one's (this one first); their data sets it together."""
+
+    # ------------------------------------------------------------------ artists
+    def line(self, x, y, *, color="#000000", linewidth=1.0, linestyle="-", label=None, step=False,
+             marker=None, markersize=6.0) -> None:
+        """A line through the points (``step``: holds each value until the next x, matplotlib's ``where="post"``),
+        with a ``marker`` (see :func:`marker`) of ``markersize`` [pt] on every point if given."""
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        if marker is not None:
+            self.points(x, y, marker=marker, markersize=markersize, face=color, edge=color)
+            self.artists[-1].kind = "line-points"
+        if step and len(x) > 1:
+            changes = np.r_[True, y[1:] != y[:-1]]  # a step holds its value: repeats draw nothing
+            changes[-1] = True
+            x, y = x[changes], y[changes]
+            x, y = np.repeat(x, 2)[1:], np.repeat(y, 2)[:-1]
+        points = self.artists[-1] if marker is not None else None
+        self.artists.insert(len(self.artists) - (points is not None),
+                            _Artist("line", x, y, {"color": grey(color), "width": linewidth, "dash": linestyle},
+                                    label, {"points": points}))
+
+    def points(self, x, y, *, marker="o", markersize=6.0, face="#000000", edge="#000000", label=None) -> None:
+        """A marker (see :func:`marker`) of ``markersize`` [pt] at every point, no line."""
+        self.artists.append(_Artist("points", np.atleast_1d(np.asarray(x, dtype=float)),
+                                    np.atleast_1d(np.asarray(y, dtype=float)),
+                                    {"marker": marker, "size": markersize, "face": grey(face), "edge": grey(edge)},
+                                    label))
+
+    def annotate(self, x: float, y: float, text: str, *, dx_pt=0.0, dy_pt=0.0, ha="left", va="baseline",
+                 size=FONT_SIZE, color="#000000") -> None:
+        """Text at (x, y) in data coordinates moved by (dx_pt, dy_pt) [pt] (dy up, as in matplotlib)."""
+        self.texts.append((x, y, text, ha, va, size, grey(color), False, False, dx_pt, -dy_pt))
+
+    def band(self, x, low, high, *, color, alpha=1.0, label=None) -> None:
+        """The area between two curves over ``x`` (``fill_between``)."""
+        x = np.asarray(x, dtype=float)
+        self.artists.append(_Artist("band", np.r_[x, x[::-1]],
+                                    np.r_[np.asarray(low, dtype=float), np.asarray(high, dtype=float)[::-1]],
+                                    {"color": grey(color), "alpha": alpha}, label))
+
+    def vspan(self, x0: float, x1: float, *, color) -> None:
+        """A full-height stripe from ``x0`` to ``x1`` behind everything else."""
+        self.artists.insert(0, _Artist("vspan", np.array([x0, x1], dtype=float), np.array([]),
+                                       {"color": grey(color)}))
+
+    def hline(self, y: float, *, color="#000000", linewidth=1.0, linestyle="-", label=None) -> None:
+        """A horizontal line across the whole plot area."""
+        self.artists.append(_Artist("hline", np.array([]), np.array([float(y)]),
+                                    {"color": grey(color), "width": linewidth, "dash": linestyle}, label))
+
+    def errorbar(self, x: float, y: float, low: float, high: float, *, color, marker="s", markersize=5.0,
+                 capsize=4.0, linewidth=1.5, label=None) -> None:
+        """A marker at (x, y) with a vertical bar from ``low`` to ``high`` and caps ``capsize`` [pt] wide."""
+        self.artists.append(_Artist("errorbar", np.array([x, x], dtype=float), np.array([low, high], dtype=float),
+                                    {"color": grey(color), "width": linewidth, "marker": marker,
+                                     "size": markersize, "cap": capsize}, label, {"y": float(y)}))
+
+    def text(self, x: float, y: float, text: str, *, ha="center", va="bottom", size=FONT_SIZE, color="#000000",
+             x_axes=False, y_axes=False) -> None:
+        """Text at (x, y) in data coordinates (``y_axes``/``x_axes``: that coordinate as a fraction of the axes)."""
+        self.texts.append((x, y, text, ha, va, size, grey(color), x_axes, y_axes, 0.0, 0.0))
+
+    def legend(self, *, loc="upper left", fontsize=8.0, ncol=1, frameon=True) -> None:
+        self.legend_spec = {"loc": loc, "size": fontsize, "ncol": ncol, "frame": frameon}
+
+    def twin(self) -> "Axes":
+        """A second y axis on the right over the same plot area and x range (``twinx``): no grid of its own."""
+        other = Axes(self.figure, self.left, self.top, self.right, self.bottom)
+        other.side, other.grid = "right", False
+        self.twins.append(other)
+        self._share_x(other)
+        return other
+
+    def _share_x(self, other: "Axes") -> None:
+        root = self.sharex or self
+        other.sharex = root
+        root.shared.append(other)
+
+    # ------------------------------------------------------------------ limits and mapping
+    def _data_range(self, axis: str) -> tuple[float, float] | None:
+        values = []
+        members = self.shared if axis == "x" else [self]
+        for a in (a for ax in members for a in ax.artists):
+            if a.kind == "vspan":
+                continue
+            if a.kind == "hline":
+                if axis == "y":
+                    values.append(a.y)
+                continue
+            data = a.x if axis == "x" else a.y
+            if a.kind == "errorbar" and axis == "y":
+                data = np.r_[data, a.extra["y"]]
+            values.append(data[np.isfinite(data)])
+        values = [v for v in values if len(v)]
+        if not values:
+            return None
+        data = np.concatenate(values)
+        return float(data.min()), float(data.max())
+
+    def limits(self, axis: str) -> tuple[float, float]:
+        if axis == "x" and self.sharex is not None:
+            return self.sharex.limits("x")
+        fixed = self.xlim if axis == "x" else self.ylim
+        if fixed[0] is not None and fixed[1] is not None:
+            return float(fixed[0]), float(fixed[1])
+        data = self._data_range(axis) or (0.0, 1.0)
+        low, high = data
+        span = high - low
+        if span == 0:
+            span = abs(low) * 0.1 or 1.0  # a flat line: matplotlib widens the view around it
+            low, high = low - span / 2, high + span / 2
+            span = high - low
+        margin = self.margins[0 if axis == "x" else 1]
+        low, high = low - margin * span, high + margin * span
+        return (low if fixed[0] is None else float(fixed[0]), high if fixed[1] is None else float(fixed[1]))
+
+    def _mappers(self):
+        x0, x1 = self.limits("x")
+        y0, y1 = self.limits("y")
+        sx = (self.right - self.left) / (x1 - x0)
+        sy = (self.bottom - self.top) / (y1 - y0)
+        return (lambda x: self.left + (np.asarray(x, dtype=float) - x0) * sx,
+                lambda y: self.bottom - (np.asarray(y, dtype=float) - y0) * sy)
+
+    def ticks(self, axis: str) -> tuple[np.ndarray, list[str]]:
+        given = self.xticks if axis == "x" else self.yticks
+        if axis == "x" and self.sharex is not None:
+            return self.sharex.ticks("x")
+        if given is not None:
+            values = np.asarray(given[0], dtype=float)
+            return values, list(given[1]) if given[1] is not None else tick_labels(values)
+        low, high = self.limits(axis)
+        length = self.right - self.left if axis == "x" else self.bottom - self.top
+        values = auto_ticks(low, high, length, 3.0 if axis == "x" else 2.0)
+        return values, tick_labels(values)
+
+    # ------------------------------------------------------------------ writing
+    def _write(self, out: list[str], clip_id: str) -> None:
+        fx, fy = self._mappers()
+        xt, xl = self.ticks("x")
+        yt, yl = self.ticks("y")
+        x0, x1 = self.limits("x")
+        y0, y1 = self.limits("y")
+        xt_in = [(float(fx(v)), s) for v, s in zip(xt, xl) if x0 <= v <= x1 or math.isclose(v, x0) or math.isclose(v, x1)]
+        yt_in = [(float(fy(v)), s) for v, s in zip(yt, yl) if y0 <= v <= y1 or math.isclose(v, y0) or math.isclose(v, y1)]
+        if self.side == "left":
+            out.append(f'<path d="M {_num(self.left)} {_num(self.bottom)} H {_num(self.right)} V {_num(self.top)} '
+                       f'H {_num(self.left)} Z" fill="#ffffff"/>')
+        if self.grid:
+            for px, _ in xt_in:
+                out.append(f'<path d="M {_num(px)} {_num(self.bottom)} V {_num(self.top)}" fill="none"'
+                           f'{_attrs(GRID)}/>')
+            for py, _ in yt_in:
+                out.append(f'<path d="M {_num(self.left)} {_num(py)} H {_num(self.right)}" fill="none"'
+                           f'{_attrs(GRID)}/>')
+        out.append(f'<g clip-path="url(#{clip_id})">')
+        for a in self.artists:
+            out.append(self._artist(a, fx, fy))
+        out.append("</g>")
+        self._frame(out)
+        self._tick_marks(out, xt_in, yt_in)
+        for (x, y, text, ha, va, size, color, x_axes, y_axes, dx, dy) in self.texts:
+            px = (self.left + x * (self.right - self.left) if x_axes else float(fx(x))) + dx
+            py = (self.bottom - y * (self.bottom - self.top) if y_axes else float(fy(y))) + dy
+            out.append(_text(px, py, text, ha=ha, va=va, size=size, color=color))
+        if self.legend_spec is not None:
+            self._legend(out)
+
+    def _artist(self, a: _Artist, fx, fy) -> str:
+        s = a.style
+        if a.kind == "line":
+            return _polyline(fx(a.x), fy(a.y), s["color"], s["width"], s["dash"])
+        if a.kind in ("points", "line-points"):
+            return markers(s["marker"], fx(a.x), fy(a.y), s["size"], face=s["face"], edge=s["edge"])
+        if a.kind == "band":
+            d = path_data(fx(a.x), fy(a.y), close=True)
+            return f'<path d="{d}" fill="{s["color"]}" fill-opacity="{_num(s["alpha"])}" stroke="none"/>'
+        if a.kind == "vspan":
+            left, right = fx(a.x)
+            return (f'<path d="M {_num(left)} {_num(self.bottom)} H {_num(right)} V {_num(self.top)} '
+                    f'H {_num(left)} Z" fill="{s["color"]}"/>')
+        if a.kind == "hline":
+            py = float(fy(a.y[0]))
+            return _polyline(np.array([self.left, self.right]), np.array([py, py]), s["color"], s["width"], s["dash"])
+        if a.kind == "errorbar":
+            px = float(fx(a.x[0]))
+            lo, hi = (float(v) for v in fy(a.y))
+            half = s["cap"] / 2
+            bar = (f'<path d="M {_num(px)} {_num(lo)} V {_num(hi)} M {_num(px - half)} {_num(lo)} H {_num(px + half)} '
+                   f'M {_num(px - half)} {_num(hi)} H {_num(px + half)}" fill="none" stroke="{s["color"]}" '
+                   f'stroke-width="{_num(s["width"])}"/>')
+            return bar + marker(s["marker"], px, float(fy(a.extra["y"])), s["size"], face=s["color"], edge=s["color"])
+        raise ValueError(f"unknown artist {a.kind!r}")
+
+    def _frame(self, out: list[str]) -> None:
+        if self.side == "left":
+            out.append(f'<path d="M {_num(self.left)} {_num(self.bottom)} H {_num(self.right)} V {_num(self.top)} '
+                       f'H {_num(self.left)} Z" fill="none" stroke="#000000" stroke-width="0.8" '
+                       f'stroke-linejoin="miter" stroke-linecap="square"/>')
+
+    def _tick_marks(self, out: list[str], xt_in, yt_in) -> None:
+        marks = []
+        if self.side == "left":
+            marks += [f"M {_num(px)} {_num(self.bottom)} v {_num(TICK_PT)}" for px, _ in xt_in]
+            marks += [f"M {_num(self.left)} {_num(py)} h {_num(-TICK_PT)}" for py, _ in yt_in]
+        else:
+            marks += [f"M {_num(self.right)} {_num(py)} h {_num(TICK_PT)}" for py, _ in yt_in]
+        if marks:
+            out.append(f'<path d="{" ".join(marks)}" fill="none" stroke="{self.tick_color}" stroke-width="0.8"/>')
+        size = self.tick_size
+        if self.side == "left" and self.show_xticklabels:
+            for px, label in xt_in:
+                out.append(_text(px, self.bottom + 2 * TICK_PT, label, ha="center", va="top", size=size,
+                                 color=self.tick_color))
+        y_label_x = self.left - 2 * TICK_PT if self.side == "left" else self.right + 2 * TICK_PT
+        for py, label in yt_in:
+            out.append(_text(y_label_x, py, label, ha="right" if self.side == "left" else "left", va="center",
+                             size=size, color=self.tick_color))
+        widest = max((text_width(label, size) for _, label in yt_in), default=0.0)
+        if self.xlabel and self.side == "left":
+            top = self.bottom + 2 * TICK_PT + (ASCENT_EM + DESCENT_EM) * size * self.show_xticklabels + LABEL_PAD_PT
+            out.append(_text((self.left + self.right) / 2, top, self.xlabel, ha="center", va="top"))
+        if self.ylabel:
+            if self.ylabel_horizontal:
+                out.append(_text(self.left - 2 * TICK_PT - widest - LABEL_PAD_PT, (self.top + self.bottom) / 2,
+                                 self.ylabel, ha="right", va="center"))
+            else:
+                x = self.left - 2 * TICK_PT - widest - LABEL_PAD_PT - DESCENT_EM * FONT_SIZE
+                out.append(_text(x, (self.top + self.bottom) / 2, self.ylabel, ha="center", va="baseline",
+                                 rotate=True))
+
+    def _legend(self, out: list[str]) -> None:
+        spec = self.legend_spec
+        entries = [a for a in self.artists if a.label]
+        if not entries:
+            return
+        em = spec["size"]
+        ncol = max(1, min(spec["ncol"], len(entries)))
+        rows = math.ceil(len(entries) / ncol)
+        columns = [entries[c * rows:(c + 1) * rows] for c in range(ncol)]
+        handle = 2.0 * em
+        row_h = (ASCENT_EM + DESCENT_EM) * em
+        widths = [handle + 0.8 * em + max(text_width(a.label, em) for a in col) for col in columns]
+        width = sum(widths) + 2.0 * em * (ncol - 1) + 2 * 0.4 * em
+        height = rows * row_h + (rows - 1) * 0.5 * em + 2 * 0.4 * em
+        pad = 0.5 * em
+        vertical, _, horizontal = spec["loc"].partition(" ")
+        if not horizontal:
+            vertical, horizontal = "center", vertical
+        left = {"left": self.left + pad, "right": self.right - pad - width,
+                "center": (self.left + self.right - width) / 2}[horizontal]
+        top = {"upper": self.top + pad, "lower": self.bottom - pad - height,
+               "center": (self.top + self.bottom - height) / 2}[vertical]
+        if spec["frame"]:
+            out.append(f'<rect x="{_num(left)}" y="{_num(top)}" width="{_num(width)}" height="{_num(height)}" '
+                       f'rx="{_num(0.2 * em)}" fill="#ffffff" fill-opacity="0.8" stroke="#cccccc" '
+                       f'stroke-opacity="0.8" stroke-width="1"/>')
+        x = left + 0.4 * em
+        for col, col_width in zip(columns, widths):
+            y = top + 0.4 * em
+            for a in col:
+                middle = y + row_h / 2
+                out.append(_legend_handle(a, x, middle, handle, em))
+                if a.kind == "line" and a.extra.get("points") is not None:
+                    out.append(_legend_handle(a.extra["points"], x, middle, handle, em))
+                out.append(_text(x + handle + 0.8 * em, middle, a.label, ha="left", va="center", size=em))
+                y += row_h + 0.5 * em
+            x += col_width + 2.0 * em
+
+
+def _legend_handle(a: _Artist, x: float, middle: float, length: float, em: float, line: _Artist | None = None) -> str:
+    s = a.style
+    if a.kind in ("points", "line-points"):
+        return marker(s["marker"], x + length / 2, middle, s["size"], face=s["face"], edge=s["edge"])
+    if a.kind in ("line", "hline"):
+        return _polyline(np.array([x, x + length]), np.array([middle, middle]), s["color"], s["width"], s["dash"])
+    if a.kind == "band":
+        return (f'<rect x="{_num(x)}" y="{_num(middle - 0.35 * em)}" width="{_num(length)}" height="{_num(0.7 * em)}" '
+                f'fill="{s["color"]}" fill-opacity="{_num(s["alpha"])}"/>')
+    if a.kind == "errorbar":
+        c = x + length / 2
+        half = s["cap"] / 2
+        return (f'<path d="M {_num(c)} {_num(middle - 0.35 * em)} V {_num(middle + 0.35 * em)} '
+                f'M {_num(c - half)} {_num(middle - 0.35 * em)} H {_num(c + half)} '
+                f'M {_num(c - half)} {_num(middle + 0.35 * em)} H {_num(c + half)}" fill="none" '
+                f'stroke="{s["color"]}" stroke-width="{_num(s["width"])}"/>'
+                + marker(s["marker"], c, middle, s["size"], face=s["color"], edge=s["color"]))
+    return ""
+
+
+def simplify(px: np.ndarray, py: np.ndarray, tolerance: float = SIMPLIFY_PT) -> tuple[np.ndarray, np.ndarray]:
+    """The polyline through (px, py) [pt] with the points it can do without: none of the left-out points lies
+    farther than ``tolerance`` [pt] from the line through the kept ones (Ramer–Douglas–Peucker: a chord is
+    split at its farthest point until every point is within the tolerance of its chord)."""
+    n = len(px)
+    if n < 3:
+        return px, py
+    keep = np.zeros(n, dtype=bool)
+    keep[[0, n - 1]] = True
+    stack = [(0, n - 1)]
+    while stack:
+        i, j = stack.pop()
+        if j - i < 2:
+            continue
+        dx, dy = px[j] - px[i], py[j] - py[i]
+        length = math.hypot(dx, dy)
+        x, y = px[i + 1:j] - px[i], py[i + 1:j] - py[i]
+        if length > 0:
+            distance = np.abs(x * dy - y * dx) / length
+        else:
+            distance = np.hypot(x, y)
+        k = int(np.argmax(distance))
+        if distance[k] > tolerance:
+            keep[i + 1 + k] = True
+            stack += [(i, i + 1 + k), (i + 1 + k, j)]
+    return px[keep], py[keep]
+
+
+def path_data(px: np.ndarray, py: np.ndarray, close: bool = False) -> str:
+    """SVG path data through the points [pt], to 0.01 pt."""
+    coords = np.column_stack([px, py]).ravel().tolist()
+    return "M" + ("%.2f %.2fL" * len(px) % tuple(coords))[:-1] + ("Z" if close else "")
+
+
+def _polyline(px: np.ndarray, py: np.ndarray, color: str, width: float, style) -> str:
+    if len(px) == 0:
+        return ""
+    d = path_data(*simplify(np.asarray(px, dtype=float), np.asarray(py, dtype=float)))
+    dash = _dash(style, width)
+    return (f'<path d="{d}" fill="none" stroke="{color}" stroke-width="{_num(width)}"'
+            f'{_attrs({"stroke-dasharray": dash})} stroke-linejoin="round" stroke-linecap="butt"/>')
+
+
+_X = ((0.25, 0), (0.5, 0.25), (0.75, 0), (1, 0.25), (0.75, 0.5), (1, 0.75), (0.75, 1), (0.5, 0.75), (0.25, 1),
+      (0, 0.75), (0.25, 0.5), (0, 0.25))
+"""matplotlib's filled ``X`` marker in a unit square."""
+_SHAPES = {
+    "s": ((-0.5, -0.5), (0.5, -0.5), (0.5, 0.5), (-0.5, 0.5)),
+    "D": ((0, -math.sqrt(0.5)), (math.sqrt(0.5), 0), (0, math.sqrt(0.5)), (-math.sqrt(0.5), 0)),
+    "^": ((0, -0.5), (0.5, 0.5), (-0.5, 0.5)),
+    "X": tuple((a - 0.5, b - 0.5) for a, b in _X),
+}
+"""Marker outlines per unit of marker size, y down (``o``, a circle of diameter 1, is drawn as arcs)."""
+
+
+def _marker_outline(kind: str, x: float, y: float, size: float) -> str:
+    if kind == "o":
+        r = size / 2
+        return (f"M{x - r:.2f} {y:.2f}a{r:.2f} {r:.2f} 0 1 0 {2 * r:.2f} 0"
+                f"a{r:.2f} {r:.2f} 0 1 0 {-2 * r:.2f} 0Z")
+    return "M" + "L".join(f"{x + dx * size:.2f} {y + dy * size:.2f}" for dx, dy in _SHAPES[kind]) + "Z"
+
+
+def markers(kind: str, px, py, size: float, *, face: str, edge: str, edge_width: float = 1.0) -> str:
+    """Markers of matplotlib's ``kind`` (``o``, ``s``, ``D``, ``^``, ``X``) and ``size`` [pt] centred at the
+    points [pt], as one path element."""
+    d = "".join(_marker_outline(kind, float(x), float(y), size) for x, y in zip(np.atleast_1d(px), np.atleast_1d(py)))
+    if not d:
+        return ""
+    return (f'<path d="{d}" fill="{face}" stroke="{edge}" stroke-width="{_num(edge_width)}" '
+            f'stroke-linejoin="miter"/>')
+
+
+def marker(kind: str, x: float, y: float, size: float, *, face: str, edge: str, edge_width: float = 1.0) -> str:
+    """One marker (see :func:`markers`) centred at (x, y) [pt]."""
+    return markers(kind, [x], [y], size, face=face, edge=edge, edge_width=edge_width)
+
+
+def _text(x: float, y: float, text: str, *, ha="center", va="baseline", size=FONT_SIZE, color="#000000",
+          rotate=False) -> str:
+    shift = {"baseline": 0.0, "top": ASCENT_EM, "center": CENTER_EM, "bottom": -DESCENT_EM}[va] * size
+    anchor = {"left": "start", "center": "middle", "right": "end"}[ha]
+    if rotate:  # reads upwards: "down" the page is +x of the glyphs' frame
+        x, transform = x + shift, f' transform="rotate(-90 {_num(x + shift)} {_num(y)})"'
+    else:
+        y, transform = y + shift, ""
+    fill = "" if color == "#000000" else f' fill="{color}"'
+    return (f'<text x="{_num(x)}" y="{_num(y)}"{transform} font-size="{_num(size)}px" '
+            f'font-family="\'{FONT}\'" text-anchor="{anchor}"{fill}>{escape(clean_text(text))}</text>')
+
+
+class Figure:
+    """A figure ``width_in`` × ``height_in`` [in] holding :class:`Axes`; :meth:`svg` writes it."""
+
+    def __init__(self, width_in: float, height_in: float) -> None:
+        self.width, self.height = width_in * PT_PER_IN, height_in * PT_PER_IN
+        self.axes: list[Axes] = []
+        self.texts: list[str] = []
+
+    def add_axes(self, *, left: float, right: float, top: float, bottom: float) -> Axes:
+        """Axes with the given margins [in] to the figure's edges."""
+        ax = Axes(self, left * PT_PER_IN, top * PT_PER_IN, self.width - right * PT_PER_IN,
+                  self.height - bottom * PT_PER_IN)
+        self.axes.append(ax)
+        return ax
+
+    def stacked_axes(self, rows: int, *, left: float, right: float, top: float, bottom: float,
+                     hspace: float = 0.2) -> list[Axes]:
+        """``rows`` axes one above the other sharing x, ``hspace`` of an axes' height between them
+        (matplotlib's ``subplots(rows, 1, sharex=True)`` layout); only the lowest shows x tick labels."""
+        top_pt, bottom_pt = top * PT_PER_IN, self.height - bottom * PT_PER_IN
+        h = (bottom_pt - top_pt) / (rows + (rows - 1) * hspace)
+        out = []
+        for k in range(rows):
+            y = top_pt + k * h * (1 + hspace)
+            ax = Axes(self, left * PT_PER_IN, y, self.width - right * PT_PER_IN, y + h)
+            if out:
+                out[0]._share_x(ax)
+            ax.show_xticklabels = k == rows - 1
+            out.append(ax)
+        self.axes.extend(out)
+        return out
+
+    def svg(self) -> str:
+        body: list[str] = []
+        defs: list[str] = []
+        for k, ax in enumerate(self.axes):
+            for j, a in enumerate([ax, *ax.twins]):
+                clip = f"c{k}_{j}"
+                defs.append(f'<clipPath id="{clip}"><rect x="{_num(a.left)}" y="{_num(a.top)}" '
+                            f'width="{_num(a.right - a.left)}" height="{_num(a.bottom - a.top)}"/></clipPath>')
+                a._write(body, clip)
+        w, h = _num(self.width), _num(self.height)
+        return (f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}pt" height="{h}pt" viewBox="0 0 {w} {h}" '
+                f'version="1.1"><defs>{"".join(defs)}</defs>'
+                f'<path d="M 0 0 H {w} V {h} H 0 Z" fill="#ffffff"/>{"".join(body)}</svg>')
