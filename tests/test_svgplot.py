@@ -108,3 +108,67 @@ def test_a_chart_is_well_formed_svg_whose_text_is_escaped_and_clean():
 def test_a_character_without_a_glyph_is_measured_as_an_average_letter():
     assert svgplot.text_width("\u4e2d", 10.0) == pytest.approx(10.0 * svgplot.MISSING_GLYPH_EM)
     assert svgplot.text_width("00", 10.0) == pytest.approx(2 * svgplot.text_width("0", 10.0))
+
+
+def _data_points(svg: str, stroke: str) -> list[np.ndarray]:
+    """Every subpath of the first path stroked ``stroke``, as data coordinates of :func:`_chart`'s axes."""
+    d = re.search(rf'<path d="([^"]+)" fill="none" stroke="{stroke}"', svg).group(1)
+    out = []
+    for sub in d.split("M")[1:]:
+        pts = np.array([[float(v) for v in pair.split()] for pair in sub.split("L")])
+        out.append(np.column_stack([(pts[:, 0] - 36.0) / 24.48, (115.2 - pts[:, 1]) / 21.6]))
+    return out
+
+
+def test_contour_lines_lie_on_their_level_and_open_a_gap_for_their_label():
+    x, y = np.meshgrid(np.linspace(0, 10, 41), np.linspace(0, 5, 21))
+    svg = _chart(lambda ax: ax.contour(x, y, x + y, [7.5], color="#123456", label_format="%.1f"))
+    pieces = _data_points(svg, "#123456")
+    assert len(pieces) == 2  # the line, cut open around its label
+    for p in pieces:
+        assert np.allclose(p.sum(axis=1), 7.5, atol=0.01)  # z = x + y is linear: exact on the level, to 0.01 pt
+    # Along the line, which falls to the right on the page (y down): turned clockwise by atan(21.6 / 24.48).
+    assert re.search(r'<text[^>]*transform="rotate\(41\.42 [^"]*"[^>]*>7\.5</text>', svg)
+
+
+def test_bars_stand_on_zero_and_reach_their_heights_with_the_hatch_matplotlib_draws():
+    svg = _chart(lambda ax: ax.bars([2.0, 6.0], [1.0, 4.0], 1.0, color="0.75", hatch="//", value_format="%.1f"))
+    rects = re.findall(r'<rect x="([\d.]+)" y="([\d.]+)" width="([\d.]+)" height="([\d.]+)" fill="url\(#h0\)"', svg)
+    assert [tuple(round(float(v), 2) for v in r) for r in rects] == [
+        (round(36 + 1.5 * 24.48, 2), round(115.2 - 21.6, 2), round(24.48, 2), 21.6),
+        (round(36 + 5.5 * 24.48, 2), round(115.2 - 4 * 21.6, 2), round(24.48, 2), round(4 * 21.6, 2))]
+    assert '<pattern id="h0"' in svg and ">1.0</text>" in svg and ">4.0</text>" in svg
+    from matplotlib.hatch import get_path
+
+    tile = re.search(r'<pattern id="h0".*?<path d="([^"]+)"', svg).group(1)
+    assert tile.count("M") == int(np.sum(get_path("//", 6).codes == 1))  # one stroke per line of the hatch
+
+
+def test_a_marker_repeated_is_drawn_once_where_it_was_drawn_last():
+    svg = svgplot.markers("s", [1.0, 5.0, 1.0, 9.0], [2.0, 2.0, 2.0, 2.0], 2.0, face="#000000", edge="#000000")
+    d = re.search(r'd="([^"]+)"', svg).group(1)
+    assert [float(m.split()[0]) for m in d.split("M")[1:]] == [4.0, 0.0, 8.0]  # 5, then 1 (its last), then 9
+
+
+def test_rasterised_clouds_are_one_image_with_each_marker_in_its_colour():
+    import base64
+    import io
+
+    from PIL import Image
+
+    def draw(ax):
+        ax.points([2.0], [2.0], marker="o", markersize=6, face="#ff0000", edge="#ff0000", rasterized=True)
+        ax.points([8.0], [4.0], marker="^", markersize=6, face="#0000ff", edge="#0000ff", rasterized=True)
+
+    svg = _chart(draw)
+    assert svg.count("<image") == 1
+    x, y, w, h, data = re.search(r'<image x="([\d.]+)" y="([\d.]+)" width="([\d.]+)" height="([\d.]+)"[^>]*'
+                                 r'base64,([^"]+)"', svg).groups()
+    image = np.asarray(Image.open(io.BytesIO(base64.b64decode(data))).convert("RGBA"))
+    scale = image.shape[1] / float(w)
+
+    def pixel(px, py):
+        return image[int((py - float(y)) * scale), int((px - float(x)) * scale)]
+
+    assert tuple(pixel(36 + 2 * 24.48, 115.2 - 2 * 21.6)) == (255, 0, 0, 255)
+    assert tuple(pixel(36 + 8 * 24.48, 115.2 - 4 * 21.6 + 1)) == (0, 0, 255, 255)

@@ -123,6 +123,9 @@ def _warm_svgplot() -> None:
     ax.xlabel, ax.ylabel = "time [s]", "speed [km/h]"
     ax.legend(loc="upper left")
     ax.twin().line(x, 2 * x)
+    ax.points(x, x, marker="^", markersize=2, rasterized=True)
+    ax.bars([0.5], [0.5], 0.2, color="0.75", hatch="//", value_format="%.1f")
+    ax.contour(*np.meshgrid(x, x), np.add.outer(x, x), [0.5, 1.0], label_format="%.0f")
     chart.svg()
 
 

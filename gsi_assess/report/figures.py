@@ -2,10 +2,10 @@
 
 Colours and line styles are chosen to survive black-and-white printing.
 
-Charts of lines, steps, bands and markers on linear axes (speed trace, gears, engine speed, Pareto
-front, saving against compliance) are written directly by :mod:`.svgplot`, in the report's style and with matplotlib's tick
-placement, at a small fraction of matplotlib's cost per axes and tick; the others (contours, bars
-with hatches, calibration and validation figures) are drawn by matplotlib.
+Charts on linear axes (speed trace, gears, engine speed, fuel per phase, BSFC map, Pareto front,
+saving against compliance) are written directly by :mod:`.svgplot`, in the report's style and with
+matplotlib's tick placement, at a small fraction of matplotlib's cost per axes and tick; the others
+(calibration, validation, cumulative fuel, cross-cycle and interval figures) are drawn by matplotlib.
 
 What a matplotlib figure costs is mostly matplotlib's work per artist and the PDF renderer's work
 per SVG element, so those figures are kept lean: each is drawn once per run (the writers share
@@ -306,23 +306,26 @@ def engine_speed_figure(traces: dict, window_s: tuple[float, float], idle_rpm: f
 
 def fuel_bar_figure(schedules: dict, phases: list) -> str:
     """Fuel per phase for every schedule."""
+    from . import svgplot
+
     names = list(schedules)
-    fig, ax = subplots(figsize=(7.2, 2.6))
-    margins(fig, left=0.6, bottom=0.35)
+    fig = svgplot.Figure(7.2, 2.6)
+    ax = fig.add_axes(**{**MARGINS_IN, "left": 0.6, "bottom": 0.35})
     width = 0.8 / max(len(phases), 1)
     hatches = ["", "//", "..", "xx"]
     x = np.arange(len(names))
+    highest = 0.0
     for j, phase in enumerate(phases):
         values = [schedules[n].fuel_g[phase.name] for n in names]
-        bars = ax.bar(x + (j - (len(phases) - 1) / 2) * width, values, width, label=phase.label or phase.name,
-                      color=["0.35", "0.75", "0.55", "0.9"][j % 4], hatch=hatches[j % 4], edgecolor="black",
-                      linewidth=0.5)
-        ax.bar_label(bars, fmt="%.1f", fontsize=7)
-    ax.set_xticks(x, names)
-    ax.set_ylabel("fuel [g]")
-    ax.set_ylim(0, ax.get_ylim()[1] * 1.25)  # room for the legend above the bars
+        highest = max(highest, *values)
+        ax.bars(x + (j - (len(phases) - 1) / 2) * width, values, width, label=phase.label or phase.name,
+                color=["0.35", "0.75", "0.55", "0.9"][j % 4], hatch=hatches[j % 4], value_format="%.1f")
+    ax.xticks = (x, names)
+    # Bars stand on 0; 5 % above the highest, then a quarter more: room for the legend above the bars.
+    ax.ylim = [0, highest * 1.05 * 1.25]
+    ax.ylabel = "fuel [g]"
     ax.legend(fontsize=8, loc="upper center", ncol=len(phases))
-    return to_svg(fig)
+    return fig.svg()
 
 
 def pareto_figure(fronts: list[tuple[str, list]], schedules: dict) -> str:
@@ -375,25 +378,30 @@ def bsfc_figure(model, vehicle, traces: dict, gear: int = 3, every: int = 5) -> 
     fuel = model.fuel_rate_kg_s(gear, om / k, force)
     bsfc = fuel * 3.6e9 / (om * tq)
     bsfc = np.where(tq <= vehicle.full_load(om), bsfc, np.nan)
-    fig, ax = subplots(figsize=(7.2, 3.8))
-    margins(fig)
+    from . import svgplot
+
+    fig = svgplot.Figure(7.2, 3.8)
+    ax = fig.add_axes(**MARGINS_IN)
     levels = np.unique(np.round(np.nanpercentile(bsfc, [2, 10, 25, 40, 55, 70, 85, 95]), -1))
-    cs = ax.contour(rad_s_to_rpm(om), tq, bsfc, levels=levels, colors="0.45", linewidths=0.7)
-    ax.clabel(cs, fmt="%.0f", fontsize=7)
-    ax.plot(rad_s_to_rpm(vehicle.full_load.speed_rad_s), vehicle.full_load.torque_nm, color="black", linewidth=1.2,
-            label="full load")
-    styles = [dict(marker="o", markerfacecolor="black", markeredgecolor="black"),
-              dict(marker="o", markerfacecolor="white", markeredgecolor="#c0392b"),
-              dict(marker="^", markerfacecolor="white", markeredgecolor="#1f5fa8")]
+    ax.contour(rad_s_to_rpm(om), tq, bsfc, levels, color="0.45", linewidth=0.7, label_format="%.0f", label_size=7)
+    full_rpm = rad_s_to_rpm(vehicle.full_load.speed_rad_s)
+    ax.line(full_rpm, vehicle.full_load.torque_nm, color="black", linewidth=1.2, label="full load")
+    styles = [dict(marker="o", face="black", edge="black"), dict(marker="o", face="white", edge="#c0392b"),
+              dict(marker="^", face="white", edge="#1f5fa8")]
     for i, (name, tr) in enumerate(traces.items()):
         mask = (tr["gear"] > 0) & (tr["torque_nm"] > 0)
-        ax.plot(rad_s_to_rpm(tr["engine_speed_rad_s"][mask][::every]), tr["torque_nm"][mask][::every],
-                linestyle="none", markersize=2.2, label=name, rasterized=True, **styles[i % len(styles)])
-    ax.set_xlabel("engine speed [rpm]")
-    ax.set_ylabel("net engine torque [N·m]")
-    ax.set_ylim(0, top * 1.05)
+        ax.points(rad_s_to_rpm(tr["engine_speed_rad_s"][mask][::every]), tr["torque_nm"][mask][::every],
+                  markersize=2.2, label=name, rasterized=True, **styles[i % len(styles)])
+    ax.xlabel, ax.ylabel = "engine speed [rpm]", "net engine torque [N·m]"
+    # 5 % of the range beyond the data, except where the map's grid is the data's end: the map fills the
+    # axes to its edge (the margin matplotlib keeps around contours).
+    grid_low, grid_high = float(rad_s_to_rpm(omega[0])), float(rad_s_to_rpm(omega[-1]))
+    low, high = min(grid_low, float(full_rpm.min())), max(grid_high, float(full_rpm.max()))
+    pad = svgplot.MARGIN * (high - low)
+    ax.xlim = [low if grid_low == low else low - pad, high if grid_high == high else high + pad]
+    ax.ylim = [0, top * 1.05]
     ax.legend(fontsize=8, loc="upper right")
-    return to_svg(fig)
+    return fig.svg()
 
 
 def validation_figure(validation: dict) -> str:

@@ -1,4 +1,4 @@
-"""Line, step and band charts on linear axes, written as SVG text directly.
+"""Charts on linear axes (lines, steps, bands, markers, bars, contour lines), written as SVG text directly.
 
 matplotlib builds a Python object for every artist, tick, tick label and grid line of a figure and
 then walks them to write its SVG; for a chart of a few lines that fixed cost (tens of milliseconds
@@ -179,12 +179,45 @@ class Axes:
                             _Artist("line", x, y, {"color": grey(color), "width": linewidth, "dash": linestyle},
                                     label, {"points": points}))
 
-    def points(self, x, y, *, marker="o", markersize=6.0, face="#000000", edge="#000000", label=None) -> None:
-        """A marker (see :func:`marker`) of ``markersize`` [pt] at every point, no line."""
+    def points(self, x, y, *, marker="o", markersize=6.0, face="#000000", edge="#000000", label=None,
+               rasterized=False) -> None:
+        """A marker (see :func:`marker`) of ``markersize`` [pt] at every point, no line; ``rasterized``: drawn
+        as one image at :data:`RASTER_DPI` (a dense cloud, whose markers as vectors only cost the renderer)."""
         self.artists.append(_Artist("points", np.atleast_1d(np.asarray(x, dtype=float)),
                                     np.atleast_1d(np.asarray(y, dtype=float)),
-                                    {"marker": marker, "size": markersize, "face": grey(face), "edge": grey(edge)},
-                                    label))
+                                    {"marker": marker, "size": markersize, "face": grey(face), "edge": grey(edge),
+                                     "raster": rasterized}, label))
+
+    def bars(self, x, heights, width: float, *, color, hatch="", label=None, edgecolor="#000000",
+             linewidth=0.5, value_format: str | None = None, value_size=7.0) -> None:
+        """Vertical bars from 0 to ``heights``, ``width`` wide in data units, centred on ``x``, filled with
+        ``color`` and matplotlib's ``hatch`` pattern in ``edgecolor``; ``value_format`` (``"%.1f"``): each
+        bar's value written above it, ``value_size`` [pt]."""
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        heights = np.atleast_1d(np.asarray(heights, dtype=float))
+        pattern = self.figure.hatch(hatch, grey(color), grey(edgecolor)) if hatch else None
+        self.artists.append(_Artist("bars", np.r_[x - width / 2, x + width / 2], np.r_[np.zeros_like(heights), heights],
+                                    {"color": grey(color), "edge": grey(edgecolor), "width": linewidth,
+                                     "pattern": pattern, "bar_width": width}, label,
+                                    {"x": x, "heights": heights, "format": value_format, "size": value_size}))
+
+    def contour(self, x: np.ndarray, y: np.ndarray, z: np.ndarray, levels, *, color="0.45", linewidth=0.7,
+                label_format: str | None = "%.0f", label_size=7.0) -> None:
+        """Contour lines of ``z`` over the grid ``x`` × ``y`` (2-D, as :func:`numpy.meshgrid` gives them; NaN:
+        no value there) at ``levels``, computed by contourpy (matplotlib's contouring), each level labelled
+        once per line long enough to hold its label, in a gap of the line (see :func:`_place_label`)."""
+        import contourpy
+
+        generator = contourpy.contour_generator(np.asarray(x, dtype=float), np.asarray(y, dtype=float),
+                                                np.ma.masked_invalid(np.asarray(z, dtype=float)),
+                                                line_type=contourpy.LineType.Separate)
+        lines = [(float(level), [ln for ln in generator.lines(level) if len(ln) >= 2]) for level in levels]
+        allx = [ln[:, 0] for _, group in lines for ln in group]
+        ally = [ln[:, 1] for _, group in lines for ln in group]
+        self.artists.append(_Artist("contour", np.concatenate(allx) if allx else np.array([]),
+                                    np.concatenate(ally) if ally else np.array([]),
+                                    {"color": grey(color), "width": linewidth, "format": label_format,
+                                     "size": label_size}, None, {"lines": lines}))
 
     def annotate(self, x: float, y: float, text: str, *, dx_pt=0.0, dy_pt=0.0, ha="left", va="baseline",
                  size=FONT_SIZE, color="#000000") -> None:
@@ -314,8 +347,18 @@ class Axes:
                 out.append(f'<path d="M {_num(self.left)} {_num(py)} H {_num(self.right)}" fill="none"'
                            f'{_attrs(GRID)}/>')
         out.append(f'<g clip-path="url(#{clip_id})">')
+        raster: list[tuple] = []  # consecutive rasterised clouds share one image
         for a in self.artists:
+            if a.kind == "points" and a.style["raster"]:
+                s = a.style
+                raster.append((s["marker"], fx(a.x), fy(a.y), s["size"], s["face"], s["edge"]))
+                continue
+            if raster:
+                out.append(raster_markers(raster, (self.left, self.top, self.right, self.bottom)))
+                raster = []
             out.append(self._artist(a, fx, fy))
+        if raster:
+            out.append(raster_markers(raster, (self.left, self.top, self.right, self.bottom)))
         out.append("</g>")
         self._frame(out)
         self._tick_marks(out, xt_in, yt_in)
@@ -332,6 +375,18 @@ class Axes:
             return _polyline(fx(a.x), fy(a.y), s["color"], s["width"], s["dash"])
         if a.kind in ("points", "line-points"):
             return markers(s["marker"], fx(a.x), fy(a.y), s["size"], face=s["face"], edge=s["edge"])
+        if a.kind == "bars":
+            out = []
+            for x, h in zip(a.extra["x"], a.extra["heights"]):
+                left, right = (float(v) for v in fx([x - s["bar_width"] / 2, x + s["bar_width"] / 2]))
+                top, base = (float(v) for v in fy([h, 0.0]))
+                out.append(_bar(left, min(top, base), right - left, abs(base - top), s))
+                if a.extra["format"]:
+                    out.append(_text((left + right) / 2, min(top, base), a.extra["format"] % h, ha="center",
+                                     va="bottom", size=a.extra["size"]))
+            return "".join(out)
+        if a.kind == "contour":
+            return self._contour(a, fx, fy)
         if a.kind == "band":
             d = path_data(fx(a.x), fy(a.y), close=True)
             return f'<path d="{d}" fill="{s["color"]}" fill-opacity="{_num(s["alpha"])}" stroke="none"/>'
@@ -351,6 +406,31 @@ class Axes:
                    f'stroke-width="{_num(s["width"])}"/>')
             return bar + marker(s["marker"], px, float(fy(a.extra["y"])), s["size"], face=s["color"], edge=s["color"])
         raise ValueError(f"unknown artist {a.kind!r}")
+
+    def _contour(self, a: _Artist, fx, fy) -> str:
+        s = a.style
+        out, placed = [], []
+        for level, group in a.extra["lines"]:
+            label = s["format"] % level if s["format"] else None
+            width = text_width(label, s["size"]) if label else 0.0
+            pieces = []
+            for line in group:
+                px, py = fx(line[:, 0]), fy(line[:, 1])
+                spot = _place_label(px, py, width, placed, (self.left, self.top, self.right, self.bottom)) \
+                    if label else None
+                if spot is None:
+                    pieces.append((px, py))
+                    continue
+                (x, y, angle), kept = spot
+                placed.append((x, y, width))
+                pieces += kept
+                out.append(_text(x, y, label, ha="center", va="center", size=s["size"], color=s["color"],
+                                 angle=angle))
+            paths = [path_data(*simplify(px, py)) for px, py in pieces if len(px) >= 2]
+            if paths:
+                out.insert(0, f'<path d="{"".join(paths)}" fill="none" stroke="{s["color"]}" '
+                              f'stroke-width="{_num(s["width"])}" stroke-linejoin="round" stroke-linecap="butt"/>')
+        return "".join(out)
 
     def _frame(self, out: list[str]) -> None:
         if self.side == "left":
@@ -430,6 +510,8 @@ class Axes:
 
 def _legend_handle(a: _Artist, x: float, middle: float, length: float, em: float, line: _Artist | None = None) -> str:
     s = a.style
+    if a.kind == "bars":
+        return _bar(x, middle - 0.35 * em, length, 0.7 * em, s)
     if a.kind in ("points", "line-points"):
         return marker(s["marker"], x + length / 2, middle, s["size"], face=s["face"], edge=s["edge"])
     if a.kind in ("line", "hline"):
@@ -482,6 +564,83 @@ def path_data(px: np.ndarray, py: np.ndarray, close: bool = False) -> str:
     return "M" + ("%.2f %.2fL" * len(px) % tuple(coords))[:-1] + ("Z" if close else "")
 
 
+LABEL_GAP_PT = 5.0
+"""Space left free on each side of a contour label along its line [pt]."""
+
+
+def _place_label(px: np.ndarray, py: np.ndarray, width: float, placed: list, box: tuple[float, float, float, float]):
+    """Where a contour line [pt] holds a label ``width`` [pt] wide: ((x, y, angle [deg]), the line's pieces
+    left beside the gap), or None if it is too short for one.
+
+    The label sits at the centre of the straightest stretch of the line one label (plus its gaps) long,
+    inside the plot area ``box`` (left, top, right, bottom) and at least one label width plus a gap from every
+    label ``placed`` so far (the straightest stretch if none is that far); the line is cut open around it.
+    """
+    step = np.hypot(np.diff(px), np.diff(py))
+    arc = np.r_[0.0, np.cumsum(step)]
+    span = width + 2 * LABEL_GAP_PT
+    if arc[-1] < 1.2 * span or width <= 0:
+        return None
+    centres = np.arange(span / 2, arc[-1] - span / 2 + 1e-9, max(span / 4, 1.0))
+    cx, cy = np.interp(centres, arc, px), np.interp(centres, arc, py)
+    ax0, ay0 = np.interp(centres - span / 2, arc, px), np.interp(centres - span / 2, arc, py)
+    ax1, ay1 = np.interp(centres + span / 2, arc, px), np.interp(centres + span / 2, arc, py)
+    # Straightness: how far the middle of the stretch lies from its chord, relative to the chord's length.
+    chord = np.hypot(ax1 - ax0, ay1 - ay0)
+    bend = np.abs((cx - ax0) * (ay1 - ay0) - (cy - ay0) * (ax1 - ax0)) / np.maximum(chord, 1e-9) ** 2
+    left, top, right, bottom = box
+    inside = (np.minimum(ax0, ax1) >= left) & (np.maximum(ax0, ax1) <= right) & \
+             (np.minimum(ay0, ay1) >= top) & (np.maximum(ay0, ay1) <= bottom)
+    clear = np.ones(len(centres), dtype=bool)
+    for x, y, w in placed:
+        clear &= np.hypot(cx - x, cy - y) >= (w + width) / 2 + LABEL_GAP_PT
+    if not inside.any():
+        return None
+    order = np.lexsort((bend, ~(inside & clear)))  # clear and inside first, then the straightest
+    k = int(order[0])
+    angle = math.degrees(math.atan2(ay1[k] - ay0[k], ax1[k] - ax0[k]))
+    if angle > 90:
+        angle -= 180
+    elif angle <= -90:
+        angle += 180
+    start, end = centres[k] - span / 2, centres[k] + span / 2
+    before = arc < start
+    after = arc > end
+    kept = []
+    if before.any():
+        kept.append((np.r_[px[before], ax0[k]], np.r_[py[before], ay0[k]]))
+    if after.any():
+        kept.append((np.r_[ax1[k], px[after]], np.r_[ay1[k], py[after]]))
+    return (float(cx[k]), float(cy[k]), angle), kept
+
+
+def _bar(x: float, y: float, width: float, height: float, style: dict) -> str:
+    box = f'x="{_num(x)}" y="{_num(y)}" width="{_num(width)}" height="{_num(height)}"'
+    fill = f"url(#{style['pattern']})" if style["pattern"] else style["color"]
+    return f'<rect {box} fill="{fill}" stroke="{style["edge"]}" stroke-width="{_num(style["width"])}"/>'
+
+
+def _hatch_tile(hatch: str, face: str, edge: str, pattern_id: str) -> str:
+    """An SVG pattern of matplotlib's ``hatch`` (its own path, :func:`matplotlib.hatch.get_path`, at the
+    density matplotlib draws: a 72 pt tile) in ``edge`` over ``face``."""
+    from matplotlib.hatch import get_path
+    from matplotlib.path import Path
+
+    letters = {Path.MOVETO: "M", Path.LINETO: "L", Path.CURVE3: "Q", Path.CURVE4: "C", Path.CLOSEPOLY: "Z"}
+    d = []
+    for vertices, code in get_path(hatch, 6).iter_segments(simplify=False, curves=True):
+        if code == Path.CLOSEPOLY:
+            d.append("Z")
+            continue
+        points = np.asarray(vertices, dtype=float).reshape(-1, 2)
+        d.append(letters[code] + " ".join(f"{x * PT_PER_IN:.2f} {(1 - y) * PT_PER_IN:.2f}" for x, y in points))
+    tile = _num(PT_PER_IN)
+    return (f'<pattern id="{pattern_id}" patternUnits="userSpaceOnUse" x="0" y="0" width="{tile}" height="{tile}">'
+            f'<rect x="0" y="0" width="{_num(PT_PER_IN + 1)}" height="{_num(PT_PER_IN + 1)}" fill="{face}"/>'
+            f'<path d="{"".join(d)}" fill="{edge}" stroke="{edge}" stroke-width="1" stroke-linecap="butt" '
+            f'stroke-linejoin="miter"/></pattern>')
+
+
 def _polyline(px: np.ndarray, py: np.ndarray, color: str, width: float, style) -> str:
     if len(px) == 0:
         return ""
@@ -513,12 +672,92 @@ def _marker_outline(kind: str, x: float, y: float, size: float) -> str:
 
 def markers(kind: str, px, py, size: float, *, face: str, edge: str, edge_width: float = 1.0) -> str:
     """Markers of matplotlib's ``kind`` (``o``, ``s``, ``D``, ``^``, ``X``) and ``size`` [pt] centred at the
-    points [pt], as one path element."""
-    d = "".join(_marker_outline(kind, float(x), float(y), size) for x, y in zip(np.atleast_1d(px), np.atleast_1d(py)))
+    points [pt], as one path element; a point repeated (to the 0.01 pt written) is drawn once."""
+    centres = np.column_stack([np.atleast_1d(px), np.atleast_1d(py)]).round(2)  # as written: to 0.01 pt
+    if len(centres) > 1:
+        # A marker drawn again where it already is changes nothing but the order: each position is drawn once,
+        # in the place of its last drawing, so every pixel shows the marker drawn last over it, as before.
+        _, last = np.unique(centres[::-1], axis=0, return_index=True)
+        centres = centres[np.sort(len(centres) - 1 - last)]
+    d = "".join(_marker_outline(kind, float(x), float(y), size) for x, y in centres)
     if not d:
         return ""
     return (f'<path d="{d}" fill="{face}" stroke="{edge}" stroke-width="{_num(edge_width)}" '
             f'stroke-linejoin="miter"/>')
+
+
+RASTER_DPI = 200
+"""Resolution of rasterised marker clouds [dots per inch] (matplotlib's for the report figures)."""
+_SUPERSAMPLE = 8
+
+
+@functools.lru_cache(maxsize=32)
+def _stamp(kind: str, size: float, face: str, edge: str, edge_width: float):
+    """One antialiased marker as an RGBA image at :data:`RASTER_DPI`, centred in its square tile."""
+    from PIL import Image, ImageColor, ImageDraw
+
+    scale = RASTER_DPI / PT_PER_IN * _SUPERSAMPLE
+    tile = 2 * math.ceil((size + edge_width) * RASTER_DPI / PT_PER_IN / 2 + 1)
+    image = Image.new("RGBA", (tile * _SUPERSAMPLE, tile * _SUPERSAMPLE), (0, 0, 0, 0))
+    draw = ImageDraw.Draw(image)
+    centre = tile * _SUPERSAMPLE / 2
+    line = max(1, round(edge_width * scale))
+    fill, outline = ImageColor.getrgb(face), ImageColor.getrgb(edge)
+    if kind == "o":
+        r = (size / 2 + edge_width / 2) * scale
+        draw.ellipse((centre - r, centre - r, centre + r, centre + r), fill=fill, outline=outline, width=line)
+    else:
+        grow = 1 + edge_width / size  # the outline's outer edge, as a vector stroke centred on the path has it
+        points = [(centre + dx * size * scale * grow, centre + dy * size * scale * grow) for dx, dy in _SHAPES[kind]]
+        draw.polygon(points, fill=fill, outline=outline, width=line)
+    return image.reduce(_SUPERSAMPLE)
+
+
+def raster_markers(clouds: list[tuple], box: tuple[float, float, float, float], edge_width: float = 1.0) -> str:
+    """Marker clouds ``(kind, px, py, size, face, edge)`` as :func:`markers` draws them, painted in order into
+    one PNG image at :data:`RASTER_DPI` (each marker on its nearest pixel; one painted again on the same pixel
+    only once, last), cut to what they cover of the plot area ``box`` (left, top, right, bottom [pt]), as an
+    ``<image>``."""
+    import base64
+    import io
+
+    from PIL import Image
+
+    left, top, right, bottom = box
+    scale = RASTER_DPI / PT_PER_IN
+    placed = []
+    for kind, px, py, size, face, edge in clouds:
+        stamp = _stamp(kind, size, face, edge, edge_width)
+        n = stamp.size[0]
+        corners = np.column_stack([np.rint((np.atleast_1d(px) - left) * scale),
+                                   np.rint((np.atleast_1d(py) - top) * scale)]).astype(int) - n // 2
+        if len(corners) > 1:
+            _, last = np.unique(corners[::-1], axis=0, return_index=True)
+            corners = corners[np.sort(len(corners) - 1 - last)]
+        placed.append((stamp, corners))
+    width, height = math.ceil((right - left) * scale), math.ceil((bottom - top) * scale)
+    every = np.concatenate([c for _, c in placed]) if placed else np.empty((0, 2), dtype=int)
+    if len(every) == 0:
+        return ""
+    pad = max(stamp.size[0] for stamp, _ in placed)
+    x0, y0 = max(int(every[:, 0].min()), 0), max(int(every[:, 1].min()), 0)
+    x1, y1 = min(int(every[:, 0].max()) + pad, width), min(int(every[:, 1].max()) + pad, height)
+    if x0 >= x1 or y0 >= y1:
+        return ""
+    canvas = Image.new("RGBA", (x1 - x0, y1 - y0), (0, 0, 0, 0))
+    for stamp, corners in placed:
+        n = stamp.size[0]
+        for c, r in (corners - (x0, y0)).tolist():
+            sx, sy = max(-c, 0), max(-r, 0)  # the part of the stamp outside the canvas is cut off
+            if sx >= n or sy >= n or c >= canvas.width or r >= canvas.height:
+                continue
+            canvas.alpha_composite(stamp, dest=(c + sx, r + sy), source=(sx, sy))
+    buffer = io.BytesIO()
+    canvas.save(buffer, format="PNG", compress_level=1)
+    data = base64.b64encode(buffer.getvalue()).decode("ascii")
+    return (f'<image x="{_num(left + x0 / scale)}" y="{_num(top + y0 / scale)}" width="{_num((x1 - x0) / scale)}" '
+            f'height="{_num((y1 - y0) / scale)}" preserveAspectRatio="none" '
+            f'xlink:href="data:image/png;base64,{data}"/>')
 
 
 def marker(kind: str, x: float, y: float, size: float, *, face: str, edge: str, edge_width: float = 1.0) -> str:
@@ -527,11 +766,16 @@ def marker(kind: str, x: float, y: float, size: float, *, face: str, edge: str, 
 
 
 def _text(x: float, y: float, text: str, *, ha="center", va="baseline", size=FONT_SIZE, color="#000000",
-          rotate=False) -> str:
+          rotate=False, angle: float = 0.0) -> str:
+    """Text anchored at (x, y) [pt]; ``rotate``: reads upwards; ``angle`` [deg, clockwise on the page]: turned
+    about its anchor."""
     shift = {"baseline": 0.0, "top": ASCENT_EM, "center": CENTER_EM, "bottom": -DESCENT_EM}[va] * size
     anchor = {"left": "start", "center": "middle", "right": "end"}[ha]
     if rotate:  # reads upwards: "down" the page is +x of the glyphs' frame
         x, transform = x + shift, f' transform="rotate(-90 {_num(x + shift)} {_num(y)})"'
+    elif angle:
+        transform = f' transform="rotate({angle:.2f} {_num(x)} {_num(y)})"'
+        y = y + shift
     else:
         y, transform = y + shift, ""
     fill = "" if color == "#000000" else f' fill="{color}"'
@@ -545,7 +789,12 @@ class Figure:
     def __init__(self, width_in: float, height_in: float) -> None:
         self.width, self.height = width_in * PT_PER_IN, height_in * PT_PER_IN
         self.axes: list[Axes] = []
-        self.texts: list[str] = []
+        self.patterns: dict[tuple[str, str, str], str] = {}
+        """Hatch patterns used, by (hatch, face colour, edge colour): their ids."""
+
+    def hatch(self, hatch: str, face: str, edge: str) -> str:
+        """The id of this figure's pattern for ``hatch`` in ``edge`` over ``face``."""
+        return self.patterns.setdefault((hatch, face, edge), f"h{len(self.patterns)}")
 
     def add_axes(self, *, left: float, right: float, top: float, bottom: float) -> Axes:
         """Axes with the given margins [in] to the figure's edges."""
@@ -580,7 +829,8 @@ class Figure:
                 defs.append(f'<clipPath id="{clip}"><rect x="{_num(a.left)}" y="{_num(a.top)}" '
                             f'width="{_num(a.right - a.left)}" height="{_num(a.bottom - a.top)}"/></clipPath>')
                 a._write(body, clip)
+        defs += [_hatch_tile(*key, pattern_id) for key, pattern_id in self.patterns.items()]
         w, h = _num(self.width), _num(self.height)
-        return (f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}pt" height="{h}pt" viewBox="0 0 {w} {h}" '
+        return (f'<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" width="{w}pt" height="{h}pt" viewBox="0 0 {w} {h}" '
                 f'version="1.1"><defs>{"".join(defs)}</defs>'
                 f'<path d="M 0 0 H {w} V {h} H 0 Z" fill="#ffffff"/>{"".join(body)}</svg>')
