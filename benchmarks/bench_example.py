@@ -166,6 +166,8 @@ def instrument(timers: Timers) -> None:
             timers.patch(search, name, f"search_{name[1:]}")
     for name in ("_write_json", "_write_html", "_write_pdf"):
         timers.patch(writers, name, f"writer_{name[len('_write_'):]}")
+    if hasattr(writers, "_start_pdf"):  # the signed report's document, built before the other writers write
+        timers.patch(writers, "_start_pdf", "writer_pdf_start")
     timers.patch(html_report, "figure_set", "figures")
     timers.patch(html_report, "_calibration_figures", "figures_calibration")
     timers.patch(html_report, "render_html", "html_template")

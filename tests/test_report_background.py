@@ -112,3 +112,43 @@ def test_a_batch_dossier_process_forks_no_helper(monkeypatch):
     background.one_core()
     assert not second_core_free()
     assert not Background(os.getpid).forked
+
+
+@needs_fork
+def test_what_the_parent_holds_when_a_helper_forks_is_not_scanned_again_by_the_collector():
+    import gc
+
+    before = gc.get_freeze_count()
+    kept = [[] for _ in range(1000)]  # container objects, tracked by the cyclic collector
+    helper = Background(lambda: gc.get_freeze_count(), fork=True)
+    in_child = helper.result()
+    assert gc.get_freeze_count() >= before + len(kept) and in_child >= before + len(kept)
+
+
+@needs_fork
+def test_templates_compiled_by_a_helper_are_used_here_without_compiling(monkeypatch):
+    from gsi_assess.report import html_report
+
+    code = Background(html_report.CompiledTemplates.compile_all, fork=True).result()
+    assert code  # marshalled code by Jinja2's bucket key
+    html_report.environment.cache_clear()
+    try:
+        env = html_report.environment()
+        env.bytecode_cache.add(code)
+        monkeypatch.setattr(env, "compile", lambda *a, **k: pytest.fail("compiled again"))
+        assert env.get_template("report.html.j2") is not None
+    finally:
+        html_report.environment.cache_clear()
+
+
+def test_a_template_changed_since_it_was_compiled_is_compiled_again():
+    import jinja2
+
+    from gsi_assess.report.html_report import CompiledTemplates
+
+    first = CompiledTemplates()
+    jinja2.Environment(loader=jinja2.DictLoader({"t.j2": "old {{ x }}"}), bytecode_cache=first).get_template("t.j2")
+    second = CompiledTemplates()
+    second.add(first.code)
+    env = jinja2.Environment(loader=jinja2.DictLoader({"t.j2": "new {{ x }}"}), bytecode_cache=second)
+    assert env.get_template("t.j2").render(x=1) == "new 1"

@@ -243,6 +243,28 @@ def test_render_fails_closed_on_missing_image(tmp_path):
                    fixed_time=FIXED)
 
 
+@pytest.mark.parametrize("collector_on", [True, False])
+def test_rendering_leaves_the_cyclic_collector_as_it_found_it(tmp_path, collector_on):
+    import gc
+
+    seen = []
+    was_on = gc.isenabled()
+    (gc.enable if collector_on else gc.disable)()
+    try:
+        with pytest.MonkeyPatch.context() as patch:
+            import weasyprint
+
+            real = weasyprint.HTML.render
+            patch.setattr(weasyprint.HTML, "render", lambda self, *a, **k: seen.append(gc.isenabled()) or
+                          real(self, *a, **k))
+            render_pdf("<p>x</p>", base_url=str(tmp_path), attachments=[], fixed_time=FIXED)
+        with pytest.raises(PdfRenderError):
+            render_pdf('<p><img src="missing.png"></p>', base_url=str(tmp_path), attachments=[], fixed_time=FIXED)
+        assert seen == [False] and gc.isenabled() == collector_on  # paused for the layout, then as before
+    finally:
+        (gc.enable if was_on else gc.disable)()
+
+
 def test_render_rejects_unsafe_attachment_name(tmp_path):
     with pytest.raises(ValueError, match="relative path"):
         render_pdf("<p>x</p>", base_url=str(tmp_path), attachments=[("../evil", b"", "")],

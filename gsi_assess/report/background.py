@@ -13,6 +13,7 @@ this process's buffered output nor runs its exit handlers.
 
 from __future__ import annotations
 
+import gc
 import os
 import pickle
 import signal
@@ -74,6 +75,10 @@ class Background(Generic[T]):
             return
         read, write = os.pipe()
         task_read, task_write = os.pipe() if takes_input else (None, None)
+        # Every object so far lives on in both processes: the cyclic collector need not scan them again,
+        # in either. Scanning would cost each collection of the oldest generation a walk over the whole
+        # heap, and in the child it would copy every page it touches (the collector writes to the objects).
+        gc.freeze()
         try:
             pid = os.fork()
         except OSError:

@@ -43,11 +43,41 @@ def _render_safe(value):
     return value
 
 
+class CompiledTemplates(jinja2.BytecodeCache):
+    """The templates' compiled code, kept in memory by Jinja2's bucket key (template name and source
+    checksum: a changed template is compiled again). :meth:`compile_all` compiles every template;
+    its result, marshalled code, can be given to another process (:meth:`add`), which then compiles none."""
+
+    def __init__(self) -> None:
+        self.code: dict[str, bytes] = {}
+
+    def load_bytecode(self, bucket) -> None:
+        if bucket.key in self.code:
+            bucket.bytecode_from_string(self.code[bucket.key])
+
+    def dump_bytecode(self, bucket) -> None:
+        self.code[bucket.key] = bucket.bytecode_to_string()
+
+    def add(self, code: dict[str, bytes]) -> None:
+        """Take compiled code from another process's :meth:`compile_all`."""
+        self.code.update(code)
+
+    @staticmethod
+    def compile_all() -> dict[str, bytes]:
+        """Every template of this process's :func:`environment`, compiled: the code by bucket key."""
+        env = environment()
+        for name in env.list_templates(extensions=["j2"]):
+            env.get_template(name)
+        return dict(env.bytecode_cache.code)
+
+
 @functools.lru_cache(maxsize=1)
 def environment() -> jinja2.Environment:
     """The templates' environment, one per process: Jinja2 compiles each template once and keeps it
-    (a fleet worker renders hundreds of reports)."""
+    (a fleet worker renders hundreds of reports); code another process compiled can be added to its
+    :class:`CompiledTemplates`."""
     env = jinja2.Environment(
+        bytecode_cache=CompiledTemplates(),
         finalize=_render_safe,
         loader=jinja2.FileSystemLoader(str(data_dir("templates"))),
         autoescape=jinja2.select_autoescape(["html", "j2"]),
@@ -155,8 +185,8 @@ def draw_figures(report) -> None:
     """Draw every figure of the run not drawn yet, on two cores where there are two.
 
     A helper process (:class:`~gsi_assess.report.background.Background`) draws the calibration and
-    uncertainty figures while this one draws the cycles' figures: the same SVG text either way,
-    cached for every writer of the run.
+    uncertainty figures and compiles the templates while this one draws the cycles' figures: the
+    same SVG text either way, cached for every writer of the run, and the same compiled templates.
     """
     from .background import Background
 
@@ -168,7 +198,7 @@ def draw_figures(report) -> None:
               if key not in cache]
     import matplotlib.figure  # noqa: F401 - imported once, before the fork, for both processes
 
-    helper = Background(lambda: [draw(report) for _, draw in wanted])
+    helper = Background(lambda: ([draw(report) for _, draw in wanted], CompiledTemplates.compile_all()))
     if not helper.forked:
         _figures(report)
         return
@@ -177,8 +207,10 @@ def draw_figures(report) -> None:
     except BaseException:
         helper.close()
         raise
-    for (key, _), value in zip(wanted, helper.result()):
+    figures, compiled = helper.result()
+    for (key, _), value in zip(wanted, figures):
         cache.get(key, lambda value=value: value)
+    environment().bytecode_cache.add(compiled)
 
 
 def cross_cycle_names(result: AssessmentResult) -> list[str]:
@@ -208,8 +240,8 @@ def reproduce_command(report) -> str:
 def render_html(report, *, for_pdf: bool = False, manifest: dict | None = None, signer=None) -> str:
     """The report as HTML text; ``report`` is a :class:`~gsi_assess.contract.ReportInput`."""
     result = report.result
+    draw_figures(report)  # first: the helper that draws figures also compiles the templates
     template = environment().get_template("report.html.j2")
-    draw_figures(report)
     css = (data_dir("templates") / "report.css").read_text(encoding="utf-8")
     return template.render(
         r=result,

@@ -124,6 +124,26 @@ def _weasyprint_errors_fatal() -> Iterator[_CollectErrors]:
 
 
 @contextmanager
+def _collector_paused() -> Iterator[None]:
+    """No cyclic garbage collection while WeasyPrint lays out and writes a report.
+
+    The layout makes hundreds of thousands of short-lived objects, which keep setting off the collector's
+    walks over every object of the process (a fifth of the layout's time on the example report); what it
+    makes is freed by reference counting nearly all the same (a few MiB more at the peak), and the cycles
+    that are left are collected as usual once the collector is on again.
+    """
+    import gc
+
+    was_on = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_on:
+            gc.enable()
+
+
+@contextmanager
 def _font_timestamps(when: dt.datetime) -> Iterator[None]:
     """Date every font subset WeasyPrint embeds at ``when``.
 
@@ -224,7 +244,7 @@ def render_pdf(
 
     fetcher = _url_fetcher()
     extra = {} if fetcher is None else {"url_fetcher": fetcher}
-    with _weasyprint_errors_fatal(), _font_timestamps(when):
+    with _weasyprint_errors_fatal(), _font_timestamps(when), _collector_paused():
         pdf_attachments = [
             weasyprint.Attachment(string=data, base_url=base_url, name=name,
                                   description=description, created=when, modified=when,
