@@ -184,18 +184,17 @@ def _draw_uncertainty_figures(report) -> dict:
 def draw_figures(report) -> None:
     """Draw every figure of the run not drawn yet, on two cores where there are two.
 
-    A helper process (:class:`~gsi_assess.report.background.Background`) draws the calibration and
-    uncertainty figures and compiles the templates while this one draws the cycles' figures: the
-    same SVG text either way, cached for every writer of the run, and the same compiled templates.
+    A helper process (:class:`~gsi_assess.report.background.Background`) draws the calibration
+    figures and compiles the templates while this one draws the cycles' and the uncertainty figures
+    (about as long): the same SVG text either way, cached for every writer of the run, and the same
+    compiled templates.
     """
     from .background import Background
 
     cache = report.cache
     if _FIGURES in cache:
         return
-    wanted = [(key, draw) for key, draw in ((_CALIBRATION_FIGURES, _draw_calibration_figures),
-                                            (_UNCERTAINTY_FIGURES, _draw_uncertainty_figures))
-              if key not in cache]
+    wanted = [(key, draw) for key, draw in ((_CALIBRATION_FIGURES, _draw_calibration_figures),) if key not in cache]
     import matplotlib.figure  # noqa: F401 - imported once, before the fork, for both processes
 
     helper = Background(lambda: ([draw(report) for _, draw in wanted], CompiledTemplates.compile_all()))
@@ -204,6 +203,7 @@ def draw_figures(report) -> None:
         return
     try:
         _figures(report)
+        _uncertainty_figures(report)
     except BaseException:
         helper.close()
         raise
