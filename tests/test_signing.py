@@ -171,6 +171,17 @@ def test_load_signer_reads_pkcs12(pki, signer):
     assert [c.subject for c in s.chain] == [c.subject for c in signer.chain]
 
 
+def test_a_loaded_key_makes_its_pyhanko_signer_when_first_used_and_only_once(pki, monkeypatch):
+    from gsi_assess.signing import keys
+
+    made = []
+    real = keys._make_pyhanko_signer
+    monkeypatch.setattr(keys, "_make_pyhanko_signer", lambda *args: made.append(args) or real(*args))
+    s = load_signer(key_file=pki.signer_key, cert_file=pki.chain, passphrase=TEST_PASSPHRASE)
+    assert made == []  # loading the key, before a run computes, waits for no pyHanko import
+    assert s.pyhanko_signer is s.pyhanko_signer and len(made) == 1
+
+
 def test_wrong_passphrase_for_pem_key_is_user_error(pki):
     with pytest.raises(UserError, match="wrong passphrase"):
         load_signer(key_file=pki.signer_key, cert_file=pki.signer_cert, passphrase="not it")

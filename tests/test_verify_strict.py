@@ -159,7 +159,7 @@ def _ca_and_leaf(tmp_path, *, eku=None, not_before=None, not_after=None):
     cert_path.write_bytes(leaf.public_bytes(serialization.Encoding.PEM))
     # A signer that skips load_signer's own checks: what a forged or careless signing tool would produce.
     unchecked = _UncheckedSigner(certificate=leaf, chain=(), source="test",
-                                 pyhanko_signer=_make_pyhanko_signer(leaf_key, leaf, []))
+                                 make_pyhanko_signer=lambda: _make_pyhanko_signer(leaf_key, leaf, []))
     return root_path, key_path, cert_path, unchecked
 
 

@@ -21,10 +21,11 @@ expired or not yet valid, a certificate that may not sign) raises
 from __future__ import annotations
 
 import datetime as dt
+import functools
 import getpass
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -287,15 +288,23 @@ def resolve_passphrase(env_var: str | None = DEFAULT_PASSPHRASE_ENV, *,
 class ReportSigner:
     """A loaded signing key with its certificate chain, ready for :func:`~gsi_assess.signing.pdf.sign_pdf`.
 
-    Made by :func:`load_signer`.  ``pyhanko_signer`` is a pyHanko
+    Made by :func:`load_signer`.  :attr:`pyhanko_signer` is a pyHanko
     ``SimpleSigner`` whose ECDSA signatures are deterministic (RFC 6979), so
-    signing the same document at the same time gives the same bytes.
+    signing the same document at the same time gives the same bytes; it is made
+    by ``make_pyhanko_signer()`` when first used, so that loading a key (before a
+    run computes anything) does not wait for pyHanko's import (some 0.4 s), which
+    a signed report does while its PDF is laid out.
     """
 
     certificate: x509.Certificate
     chain: tuple[x509.Certificate, ...]
-    pyhanko_signer: Any = field(repr=False)
+    make_pyhanko_signer: Callable[[], Any] = field(repr=False)
     source: str = ""
+
+    @functools.cached_property
+    def pyhanko_signer(self) -> Any:
+        """The pyHanko signer of this key (made once)."""
+        return self.make_pyhanko_signer()
 
     @property
     def subject(self) -> str:
@@ -404,7 +413,7 @@ def load_signer(
     _check_signing_certificate(leaf, source)
     _check_validity(leaf, at or dt.datetime.now(dt.timezone.utc), source)
     return ReportSigner(certificate=leaf, chain=tuple(chain),
-                        pyhanko_signer=_make_pyhanko_signer(private_key, leaf, chain),
+                        make_pyhanko_signer=functools.partial(_make_pyhanko_signer, private_key, leaf, chain),
                         source=source)
 
 
