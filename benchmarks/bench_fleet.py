@@ -6,14 +6,19 @@ Prints JSON lines:
   and 2 local worker processes: the example fleet (examples/fleet/make_fleet.py, with its small grid
   search) through :func:`gsi_assess.fleet.run_batch` on a warm local cluster (after a small warm-up
   batch; ``cold_seconds`` adds starting the cluster); the time includes the fleet outputs;
+  ``per_vehicle`` splits it: ``worker_seconds``, a worker's wall time per vehicle (the run's time × workers /
+  vehicles); ``process_*_s``, one vehicle's wall time in its worker, from the fork of its process to its
+  report; ``dossiers_seconds``, the run up to the last report, and ``fleet_outputs_seconds``, the fleet's
+  summary and report written after it;
 * ``{"bench": "grid", …}``: ``run_grid`` in one process against :func:`run_grid_distributed` on 2
   workers, on a grid of 20 rpm steps from 700 rpm below to 400 rpm above the study's centre
   (56⁴ = 9 834 496 schedules, 194 × the study's 15⁴ = 50 625), both with the fine grid off (it is
   serial in both); ``speedup`` is over ``run_grid`` as it is, ``speedup_same_blocks`` over one process
   evaluating the distributed run's blocks the same way (``screen_block``'s cache-sized slices), i.e.
   the gain from the workers alone; results are checked identical;
-* ``{"bench": "estimate", …}``: the workers an EU-wide fleet (10 000 variants) needs to finish in one
-  hour, from the 1-worker throughput and the 2-worker scaling.
+* ``{"bench": "estimate", …}``: the workers and machines of this size (one worker per core) an EU-wide fleet
+  (10 000 variants) needs to finish in one hour, and the hours it takes on three such machines, from the
+  1-worker throughput and the 2-worker scaling.
 
 Usage: python benchmarks/bench_fleet.py [--vehicles 20] [--repeat 2] [--step-rpm 20 --below-rpm 700 --above-rpm 400]
        [--only fleet|grid]
@@ -26,6 +31,7 @@ import argparse
 import importlib.util
 import json
 import os
+import statistics
 import sys
 import tempfile
 import time
@@ -71,18 +77,27 @@ def bench_fleet(vehicles: int, workers: int, repeat: int) -> dict:
             startup = time.perf_counter() - cold_start
             warm = _make_fleet_module().write_fleet(Path(tmp) / "warm", count=2 * workers, seed=1)
             run_batch([warm], outdir=Path(tmp) / "out-warm", client=client, progress=None)  # first figures
-            best = None
+            best, best_outcome = None, None
             for k in range(repeat):
                 start = time.perf_counter()
                 outcome = run_batch([fleet], outdir=Path(tmp) / f"out-{k}", client=client, force=True, progress=None)
                 seconds = time.perf_counter() - start
-                best = seconds if best is None else min(best, seconds)
                 if not outcome.ok:
                     raise SystemExit(f"bench_fleet: {len(outcome.failed)} dossier(s) failed: "
                                      f"{outcome.failed[0].error}")
-        stats = outcome.summary.stats[0]
+                if best is None or seconds < best:
+                    best, best_outcome = seconds, outcome
+        stats = best_outcome.summary.stats[0]
+    each = [d.seconds for d in best_outcome.dossiers if d.seconds is not None]
     return {"bench": "fleet", "workers": workers, "vehicles": vehicles, "seconds": round(best, 3),
             "cold_seconds": round(best + startup, 3), "vehicles_per_minute": round(vehicles / best * 60.0, 1),
+            "per_vehicle": {
+                "worker_seconds": round(best * workers / vehicles, 4),
+                "process_median_s": round(statistics.median(each), 4) if each else None,
+                "process_min_s": round(min(each), 4) if each else None,
+                "process_max_s": round(max(each), 4) if each else None,
+                "dossiers_seconds": round(best_outcome.seconds, 3),
+                "fleet_outputs_seconds": round(best - best_outcome.seconds, 3)},
             "weighted_co2_saving_g_km": round(stats.weighted_co2_saving_g_km, 4),
             "share_of_target_pct": round(stats.share_of_target_pct, 2)}
 
@@ -168,10 +183,14 @@ def main() -> int:
     scaling = lines[1]["vehicles_per_minute"] / (2 * per_worker)
     needed = EU_VARIANTS / (EU_HOURS * 60.0)
     workers = needed / (per_worker * min(1.0, scaling))
+    cores = os.cpu_count() or 1
     emit({"bench": "estimate", "variants": EU_VARIANTS, "hours": EU_HOURS,
                       "vehicles_per_minute_needed": round(needed, 1),
                       "vehicles_per_minute_per_worker": per_worker, "two_worker_scaling": round(scaling, 3),
                       "workers_needed": int(-(-workers // 1)),
+                      "machines_of_this_size": int(-(-workers // cores)),
+                      "hours_on_three_machines": round(EU_VARIANTS / (per_worker * min(1.0, scaling) * 3 * cores)
+                                                       / 60.0, 2),
                       "note": "one worker = one core with one thread; assumes the 2-worker scaling holds "
                               "and a shared file system that keeps up"})
     return 0

@@ -9,16 +9,17 @@ import pytest
 from gsi_assess.report import svgplot
 
 
-@pytest.mark.parametrize(("low", "high", "length_pt", "axis"), [
-    (0.0, 1180.0, 453.6, "x"), (-9.75, 204.75, 453.6, "x"), (0.0, 126.0, 133.2, "y"),
-    (716.3, 2315.8, 165.6, "y"), (418.0, 452.5, 453.6, "x"), (-0.13, 3.1, 130.0, "y")])
-def test_automatic_ticks_are_the_ones_matplotlib_gives_the_same_view(low, high, length_pt, axis):
+@pytest.mark.parametrize(("low", "high", "length_pt", "axis", "size"), [
+    (0.0, 1180.0, 453.6, "x", 9), (-9.75, 204.75, 453.6, "x", 9), (0.0, 126.0, 133.2, "y", 9),
+    (716.3, 2315.8, 165.6, "y", 9), (418.0, 452.5, 453.6, "x", 9), (-0.13, 3.1, 130.0, "y", 9),
+    (0.0, 92.0, 59.7, "y", 7)])
+def test_automatic_ticks_are_the_ones_matplotlib_gives_the_same_view(low, high, length_pt, axis, size):
     from matplotlib.figure import Figure
 
     # Independent computation: a matplotlib axes of the same length [pt] and view, at the report's font size.
     import matplotlib
 
-    matplotlib.rcParams.update({"font.size": 9})
+    matplotlib.rcParams.update({"font.size": 9, "xtick.labelsize": size, "ytick.labelsize": size})
     width_in, height_in = (length_pt / 72 + 1, 2.0) if axis == "x" else (3.0, length_pt / 72 + 1)
     fig = Figure(figsize=(width_in, height_in))
     ax = fig.add_axes((0.5 / width_in, 0.5 / height_in, length_pt / 72 / width_in if axis == "x" else 0.5,
@@ -26,7 +27,7 @@ def test_automatic_ticks_are_the_ones_matplotlib_gives_the_same_view(low, high, 
     (ax.set_xlim if axis == "x" else ax.set_ylim)(low, high)
     expected = ax.get_xticks() if axis == "x" else ax.get_yticks()
     expected = expected[(expected >= low) & (expected <= high)]
-    got = svgplot.auto_ticks(low, high, length_pt, 3.0 if axis == "x" else 2.0)
+    got = svgplot.auto_ticks(low, high, length_pt, 3.0 if axis == "x" else 2.0, size)
     assert np.allclose(got, expected)
 
 

@@ -32,7 +32,7 @@ schedule C and (unless ``--no-search``) a small grid search (100 rpm steps from 
 the baseline, 9⁴ = 6 561 schedules) that adds its choice as schedule ``GSI``; no fine grid, no DP
 bound. The verdict's schedule is the default rule's: the lowest-fuel schedule that is feasible and
 meets the 1100 rpm post-upshift limit (the study's for schedule C). A 60-variant fleet runs
-in about a minute on two cores.
+in about half a minute on two cores.
 """
 
 from __future__ import annotations

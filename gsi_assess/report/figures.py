@@ -353,7 +353,8 @@ def pareto_figure(fronts: list[tuple[str, list]], schedules: dict) -> str:
         x, y = s.fuel_g["total"], s.torque_reserve.mean_Nm
         ax.points(x, y, marker="X" if fails else ("s" if s.origin == "search" else "D"),
                   markersize=7 if fails else 6, face="#c0392b" if fails else "white",
-                  edge="#c0392b" if fails else "black", label="misses the constraints" if fails and not flagged else None)
+                  edge="#c0392b" if fails else "black",
+                  label="misses the constraints" if fails and not flagged else None)
         flagged = flagged or fails
         # Labels sit below and right of their marker: every assessed schedule lies on or below the front
         # (which rises to the right), so that side is clear of it and of the marker.

@@ -112,12 +112,13 @@ def tick_labels(values) -> list[str]:
     return out
 
 
-def auto_ticks(low: float, high: float, length_pt: float, spacing_em: float) -> np.ndarray:
+def auto_ticks(low: float, high: float, length_pt: float, spacing_em: float, size: float = FONT_SIZE) -> np.ndarray:
     """matplotlib's default ticks of a view [low, high] on an axis ``length_pt`` long: as many as fit one
-    per ``spacing_em`` tick-label heights (3 along x, 2 along y), at most 9, on steps of 1, 2, 2.5 or 5."""
+    per ``spacing_em`` tick-label heights (3 along x, 2 along y) of labels ``size`` [pt], at most 9, on steps
+    of 1, 2, 2.5 or 5."""
     from matplotlib.ticker import MaxNLocator
 
-    bins = int(np.clip(math.floor(length_pt / (FONT_SIZE * spacing_em)), 1, 9))
+    bins = int(np.clip(math.floor(length_pt / (size * spacing_em)), 1, 9))
     ticks = MaxNLocator(nbins=bins, steps=[1, 2, 2.5, 5, 10], min_n_ticks=2).tick_values(low, high)
     tolerance = 1e-10 * (high - low)
     return ticks[(ticks >= low - tolerance) & (ticks <= high + tolerance)]
@@ -324,7 +325,7 @@ class Axes:
             return values, list(given[1]) if given[1] is not None else tick_labels(values)
         low, high = self.limits(axis)
         length = self.right - self.left if axis == "x" else self.bottom - self.top
-        values = auto_ticks(low, high, length, 3.0 if axis == "x" else 2.0)
+        values = auto_ticks(low, high, length, 3.0 if axis == "x" else 2.0, self.tick_size)
         return values, tick_labels(values)
 
     # ------------------------------------------------------------------ writing
@@ -334,8 +335,8 @@ class Axes:
         yt, yl = self.ticks("y")
         x0, x1 = self.limits("x")
         y0, y1 = self.limits("y")
-        xt_in = [(float(fx(v)), s) for v, s in zip(xt, xl) if x0 <= v <= x1 or math.isclose(v, x0) or math.isclose(v, x1)]
-        yt_in = [(float(fy(v)), s) for v, s in zip(yt, yl) if y0 <= v <= y1 or math.isclose(v, y0) or math.isclose(v, y1)]
+        xt_in = [(float(fx(v)), s) for v, s in zip(xt, xl) if _within(v, x0, x1)]
+        yt_in = [(float(fy(v)), s) for v, s in zip(yt, yl) if _within(v, y0, y1)]
         if self.side == "left":
             out.append(f'<path d="M {_num(self.left)} {_num(self.bottom)} H {_num(self.right)} V {_num(self.top)} '
                        f'H {_num(self.left)} Z" fill="#ffffff"/>')
@@ -506,6 +507,11 @@ class Axes:
                 out.append(_text(x + handle + 0.8 * em, middle, a.label, ha="left", va="center", size=em))
                 y += row_h + 0.5 * em
             x += col_width + 2.0 * em
+
+
+def _within(value: float, low: float, high: float) -> bool:
+    """Whether a tick at ``value`` lies in the view [low, high] (its ends within rounding)."""
+    return low <= value <= high or math.isclose(value, low) or math.isclose(value, high)
 
 
 def _legend_handle(a: _Artist, x: float, middle: float, length: float, em: float, line: _Artist | None = None) -> str:
@@ -831,6 +837,6 @@ class Figure:
                 a._write(body, clip)
         defs += [_hatch_tile(*key, pattern_id) for key, pattern_id in self.patterns.items()]
         w, h = _num(self.width), _num(self.height)
-        return (f'<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" width="{w}pt" height="{h}pt" viewBox="0 0 {w} {h}" '
-                f'version="1.1"><defs>{"".join(defs)}</defs>'
+        return (f'<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" '
+                f'width="{w}pt" height="{h}pt" viewBox="0 0 {w} {h}" version="1.1"><defs>{"".join(defs)}</defs>'
                 f'<path d="M 0 0 H {w} V {h} H 0 Z" fill="#ffffff"/>{"".join(body)}</svg>')
