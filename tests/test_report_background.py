@@ -115,14 +115,30 @@ def test_a_batch_dossier_process_forks_no_helper(monkeypatch):
 
 
 @needs_fork
-def test_what_the_parent_holds_when_a_helper_forks_is_not_scanned_again_by_the_collector():
+def test_what_the_parent_holds_is_frozen_out_of_the_collector_while_its_helper_lives():
     import gc
 
-    before = gc.get_freeze_count()
+    gc.unfreeze()  # a process where nothing else froze its objects
     kept = [[] for _ in range(1000)]  # container objects, tracked by the cyclic collector
     helper = Background(lambda: gc.get_freeze_count(), fork=True)
+    frozen_here = gc.get_freeze_count()
     in_child = helper.result()
-    assert gc.get_freeze_count() >= before + len(kept) and in_child >= before + len(kept)
+    assert frozen_here >= len(kept) and in_child >= len(kept)
+    assert gc.get_freeze_count() == 0  # reaped: the collector may free cycles among them again
+
+
+@needs_fork
+def test_objects_another_part_froze_stay_frozen_after_a_helper():
+    import gc
+
+    gc.unfreeze()
+    gc.freeze()  # as a batch's zygote does before it forks
+    try:
+        frozen = gc.get_freeze_count()
+        Background(lambda: None, fork=True).result()
+        assert gc.get_freeze_count() == frozen
+    finally:
+        gc.unfreeze()
 
 
 @needs_fork

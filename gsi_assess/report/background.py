@@ -71,20 +71,19 @@ class Background(Generic[T]):
         self._pid: int | None = None
         self._fd: int | None = None
         self._send_fd: int | None = None
+        self._froze = False
         if not (second_core_free() if fork is None else fork):
             return
         read, write = os.pipe()
         task_read, task_write = os.pipe() if takes_input else (None, None)
-        # Every object so far lives on in both processes: the cyclic collector need not scan them again,
-        # in either. Scanning would cost each collection of the oldest generation a walk over the whole
-        # heap, and in the child it would copy every page it touches (the collector writes to the objects).
-        gc.freeze()
+        self._froze = _freeze()
         try:
             pid = os.fork()
         except OSError:
             for fd in (read, write, task_read, task_write):
                 if fd is not None:
                     os.close(fd)
+            self._thaw()
             return
         if pid == 0:  # the child: compute, send, leave without running any of the parent's exit code
             global _in_child
@@ -140,6 +139,7 @@ class Background(Generic[T]):
                 data = pipe.read()
             _, status = os.waitpid(self._pid, 0)
             self._pid = self._fd = None
+            self._thaw()
             if status == 0 and data:
                 try:
                     return pickle.loads(data)
@@ -161,3 +161,37 @@ class Background(Generic[T]):
         os.waitpid(self._pid, 0)
         os.close(self._fd)
         self._pid = self._fd = None
+        self._thaw()
+
+    def _thaw(self) -> None:
+        if self._froze:
+            self._froze = False
+            _thaw()
+
+
+_freezes = 0
+"""Helpers alive that froze this process's objects (:func:`_freeze`)."""
+
+
+def _freeze() -> bool:
+    """Freeze every object so far out of the cyclic collector while a helper lives (True if done here).
+
+    They live on in both processes: the collector need not scan them again, in either. Scanning
+    costs each collection of the oldest generation a walk over the whole heap, and in the child it
+    would copy every page it touches (the collector writes to the objects). Once the last helper that
+    froze them is reaped they are the collector's again (:func:`_thaw`), so that cycles among them
+    that have become garbage are freed. Objects someone else froze (a batch's zygote) are left alone.
+    """
+    global _freezes
+    if _freezes == 0 and gc.get_freeze_count():
+        return False
+    gc.freeze()
+    _freezes += 1
+    return True
+
+
+def _thaw() -> None:
+    global _freezes
+    _freezes -= 1
+    if _freezes == 0:
+        gc.unfreeze()
