@@ -173,3 +173,37 @@ def test_rasterised_clouds_are_one_image_with_each_marker_in_its_colour():
 
     assert tuple(pixel(36 + 2 * 24.48, 115.2 - 2 * 21.6)) == (255, 0, 0, 255)
     assert tuple(pixel(36 + 8 * 24.48, 115.2 - 4 * 21.6 + 1)) == (0, 0, 255, 255)
+
+
+def test_a_line_is_broken_where_a_value_is_missing():
+    t = np.arange(7.0)
+    v = np.array([1.0, 2.0, np.nan, 3.0, 4.0, np.nan, 5.0])
+    svg = _chart(lambda ax: ax.line(t, v, color="#123456"))
+    pieces = _data_points(svg, "#123456")
+    assert "nan" not in svg and len(pieces) == 2  # the lone last point draws no segment
+    assert np.allclose(pieces[0], [[0, 1], [1, 2]], atol=0.001) and np.allclose(pieces[1], [[3, 3], [4, 4]], atol=0.001)
+
+
+def test_artists_are_drawn_in_order_of_their_zorder_then_in_the_order_added():
+    def draw(ax):
+        ax.line([0, 10], [1, 1], color="#000003", zorder=3)
+        ax.line([0, 10], [2, 2], color="#000001", zorder=1)
+        ax.line([0, 10], [3, 3], color="#000002", zorder=1)
+
+    svg = _chart(draw)
+    assert svg.index('stroke="#000001"') < svg.index('stroke="#000002"') < svg.index('stroke="#000003"')
+
+
+def test_a_translucent_rasterised_cloud_without_outline_keeps_its_opacity():
+    import base64
+    import io
+
+    from PIL import Image
+
+    svg = _chart(lambda ax: ax.points([5.0], [2.5], marker="o", markersize=8, face="#00ff00", edge="#ff0000",
+                                      edge_width=0, alpha=0.5, rasterized=True))
+    data = re.search(r'base64,([^"]+)"', svg).group(1)
+    image = np.asarray(Image.open(io.BytesIO(base64.b64decode(data))).convert("RGBA"))
+    centre = image[image.shape[0] // 2, image.shape[1] // 2]
+    assert tuple(centre[:3]) == (0, 255, 0) and abs(int(centre[3]) - 128) <= 1
+    assert not (image[..., 0] > 0).any()  # no red outline

@@ -19,7 +19,7 @@ import numpy as np
 from markupsafe import Markup
 
 from ..units import G_PER_KG, KMH_PER_M_S, RPM_PER_RAD_S
-from .figures import STYLES, margins, subplots, svg_img, to_svg
+from .figures import MARGINS_IN, STYLES, margins, subplots, svg_img, to_svg
 
 MAX_POINTS_PER_SETPOINT = 400
 """Samples drawn per speed set-point in Figure 2 (evenly thinned)."""
@@ -32,9 +32,12 @@ def _thin(n: int, limit: int) -> np.ndarray:
 
 def fuel_vs_force_figure(calibration, gear: int) -> str:
     """Study Figure 2 for ``gear`` (a mapped gear)."""
+    from . import svgplot
+
     fit = calibration.gears[gear]
-    fig, ax = subplots(figsize=(7.2, 3.8))
-    margins(fig, top=0.3)
+    fig = svgplot.Figure(7.2, 3.8)
+    ax = fig.add_axes(**{**MARGINS_IN, "top": 0.3})
+    dot = float(np.sqrt(2.0))  # matplotlib's scatter size s=2 is the marker's area [pt²]: 1.4 pt across
     for k, sp in enumerate(fit.setpoints_m_s):
         style = STYLES[k % len(STYLES)]
         for sel in calibration.selections:
@@ -43,23 +46,22 @@ def fuel_vs_force_figure(calibration, gear: int) -> str:
                 continue
             rest = ~sel.usable & (t.force_n > 0) & np.isfinite(sel.fuel_kg_s)
             idx = np.flatnonzero(rest)[_thin(int(rest.sum()), MAX_POINTS_PER_SETPOINT // 2)]
-            ax.scatter(t.force_n[idx], sel.fuel_kg_s[idx] * G_PER_KG, s=2, color="0.8", linewidths=0,
-                       rasterized=True, zorder=1)
+            ax.points(t.force_n[idx], sel.fuel_kg_s[idx] * G_PER_KG, markersize=dot, face="0.8", edge="0.8",
+                      edge_width=0, rasterized=True, zorder=1)
         mask = np.isclose(fit.sample_setpoint_m_s, sp)
         idx = np.flatnonzero(mask)[_thin(int(mask.sum()), MAX_POINTS_PER_SETPOINT)]
-        ax.scatter(fit.sample_force_n[idx], fit.sample_fuel_kg_s[idx] * G_PER_KG, s=2, color=style["color"],
-                   alpha=0.5, linewidths=0, rasterized=True, zorder=2)
+        ax.points(fit.sample_force_n[idx], fit.sample_fuel_kg_s[idx] * G_PER_KG, markersize=dot, face=style["color"],
+                  edge=style["color"], edge_width=0, alpha=0.5, rasterized=True, zorder=2)
         if mask.any():
             force = np.linspace(fit.sample_force_n[mask].min(), fit.sample_force_n[mask].max(), 60)
             fuel = fit.fuel_rate_kg_s(np.full_like(force, sp), force) * G_PER_KG
-            ax.plot(force, fuel, linewidth=1.2, zorder=3, label=f"{sp * KMH_PER_M_S:g} km/h", **style)
-    ax.set_xlabel("tractive force at the wheels [N]")
-    ax.set_ylabel("fuel rate [g/s]")
-    ax.set_xlim(left=0)
-    ax.set_ylim(bottom=0)
-    ax.set_title(f"gear {gear}: samples used (colour), rest of the ramps (grey), fitted surface (lines)", fontsize=8)
+            ax.line(force, fuel, linewidth=1.2, zorder=3, label=f"{sp * KMH_PER_M_S:g} km/h", color=style["color"],
+                    linestyle=style["linestyle"])
+    ax.xlabel, ax.ylabel = "tractive force at the wheels [N]", "fuel rate [g/s]"
+    ax.xlim, ax.ylim = [0, None], [0, None]
+    ax.title = (f"gear {gear}: samples used (colour), rest of the ramps (grey), fitted surface (lines)", 8)
     ax.legend(fontsize=7, loc="upper left", ncol=2)
-    return to_svg(fig)
+    return fig.svg()
 
 
 def bsfc_figure(calibration, gear: int) -> str:
@@ -110,21 +112,22 @@ def bsfc_figure(calibration, gear: int) -> str:
 def constant_speed_figure(model, vehicle) -> str:
     """Study Figure 4: fuel consumption [kg/h] at constant speed in every gear (where the gear can drive)."""
     from ..calibration.export import constant_speed_table
+    from . import svgplot
 
     speeds = np.arange(1.0, 200.0, 1.0)
     table = constant_speed_table(model, vehicle, speeds)
     last = np.flatnonzero(np.isfinite(table.fuel_kg_h).any(axis=1))
-    fig, ax = subplots(figsize=(7.2, 3.4))
-    margins(fig)
+    fig = svgplot.Figure(7.2, 3.4)
+    ax = fig.add_axes(**MARGINS_IN)
     for g in range(1, table.gear_count + 1):
-        ax.plot(table.speed_kmh, table.fuel_kg_h[:, g - 1], linewidth=1.1, label=f"gear {g}",
-                **STYLES[(g - 1) % len(STYLES)])
-    ax.set_xlabel("road speed [km/h]")
-    ax.set_ylabel("fuel consumption [kg/h]")
-    ax.set_xlim(0, float(table.speed_kmh[last[-1]]) + 2 if len(last) else 200)
-    ax.set_ylim(bottom=0)
+        style = STYLES[(g - 1) % len(STYLES)]
+        ax.line(table.speed_kmh, table.fuel_kg_h[:, g - 1], linewidth=1.1, label=f"gear {g}", color=style["color"],
+                linestyle=style["linestyle"])
+    ax.xlabel, ax.ylabel = "road speed [km/h]", "fuel consumption [kg/h]"
+    ax.xlim = [0, float(table.speed_kmh[last[-1]]) + 2 if len(last) else 200]
+    ax.ylim = [0, None]
     ax.legend(fontsize=8, loc="upper left")
-    return to_svg(fig)
+    return fig.svg()
 
 
 def figure_set(model, vehicle=None) -> dict[str, Markup]:

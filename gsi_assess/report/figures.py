@@ -3,9 +3,10 @@
 Colours and line styles are chosen to survive black-and-white printing.
 
 Charts on linear axes (speed trace, gears, engine speed, fuel per phase, BSFC map, Pareto front,
-saving against compliance) are written directly by :mod:`.svgplot`, in the report's style and with
+validation, cumulative fuel, saving against compliance, and the calibration's fuel against force and
+fuel at constant speed) are written directly by :mod:`.svgplot`, in the report's style and with
 matplotlib's tick placement, at a small fraction of matplotlib's cost per axes and tick; the others
-(calibration, validation, cumulative fuel, cross-cycle and interval figures) are drawn by matplotlib.
+(the calibration's BSFC map, cross-cycle and interval figures) are drawn by matplotlib.
 
 What a matplotlib figure costs is mostly matplotlib's work per artist and the PDF renderer's work
 per SVG element, so those figures are kept lean: each is drawn once per run (the writers share
@@ -407,40 +408,42 @@ def bsfc_figure(model, vehicle, traces: dict, gear: int = 3, every: int = 5) -> 
 
 def validation_figure(validation: dict) -> str:
     """Measured against simulated total fuel with ±SEM bars and the trendline (study Figure 6)."""
-    fig, ax = subplots(figsize=(5.6, 3.6))
-    margins(fig)
+    from . import svgplot
+
+    fig = svgplot.Figure(5.6, 3.6)
+    ax = fig.add_axes(**MARGINS_IN)
     start = validation["starts"][0]
     rows = [(name, v["total"]) for name, v in validation["errors"][start].items() if "total" in v]
     xs = [r["simulated_g"] for _, r in rows]
-    ys = [r["measured_g"] for _, r in rows]
-    ax.errorbar(xs, ys, yerr=[r["measured_sem_g"] for _, r in rows], fmt="D", color="black", markersize=4,
-                markerfacecolor="white", capsize=3, linewidth=0.8)
-    for (name, r) in rows:
-        ax.annotate(name, (r["simulated_g"], r["measured_g"]), textcoords="offset points", xytext=(5, -10), fontsize=8)
+    for name, r in rows:
+        sem = r["measured_sem_g"]
+        ax.errorbar(r["simulated_g"], r["measured_g"], r["measured_g"] - sem, r["measured_g"] + sem, color="black",
+                    marker="D", markersize=4, face="white", capsize=3, linewidth=0.8)
+        ax.annotate(r["simulated_g"], r["measured_g"], name, dx_pt=5, dy_pt=-10, ha="left", va="baseline", size=8)
     line = validation.get("trendline")
     if line:
         span = np.linspace(min(xs) - 2, max(xs) + 2, 10)
-        ax.plot(span, line["a"] * span + line["b"], color="#1f5fa8", linewidth=0.9, linestyle="--",
+        ax.line(span, line["a"] * span + line["b"], color="#1f5fa8", linewidth=0.9, linestyle="--",
                 label=f"y = {line['a']:.3f}x + {line['b']:.1f} (R² = {line['r2']:.3f})")
         ax.legend(fontsize=8, loc="upper left")
-    ax.set_xlabel("simulated fuel [g]")
-    ax.set_ylabel("measured fuel [g]")
-    return to_svg(fig)
+    ax.xlabel, ax.ylabel = "simulated fuel [g]", "measured fuel [g]"
+    return fig.svg()
 
 
 def cumulative_figure(trace: dict, dt_s: float, bags: list[tuple[float, float]], name: str) -> str:
     """Cumulative simulated fuel over the cycle and the measured bag values at the end of each part (Figure 8)."""
-    fig, ax = subplots(figsize=(7.2, 2.8))
-    margins(fig, left=0.65)
+    from . import svgplot
+
+    fig = svgplot.Figure(7.2, 2.8)
+    ax = fig.add_axes(**{**MARGINS_IN, "left": 0.65})
     cumulative = np.cumsum(trace["fuel_rate_kg_s"]) * dt_s * 1000.0
-    ax.plot(*display_trace(trace["time_s"] + dt_s, cumulative), color="black", linewidth=1.0,
+    ax.line(*display_trace(trace["time_s"] + dt_s, cumulative), color="black", linewidth=1.0,
             label=f"simulated, {name}")
-    ax.plot([t for t, _ in bags], [g for _, g in bags], "o", markerfacecolor="white", markeredgecolor="#c0392b",
-            markersize=6, label=f"measured bags (mean), {name}")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("cumulative fuel [g]")
+    ax.points([t for t, _ in bags], [g for _, g in bags], marker="o", markersize=6, face="white", edge="#c0392b",
+              label=f"measured bags (mean), {name}")
+    ax.xlabel, ax.ylabel = "time [s]", "cumulative fuel [g]"
     ax.legend(fontsize=8, loc="upper left")
-    return to_svg(fig)
+    return fig.svg()
 
 
 def cross_cycle_figure(cycles: dict, names: list[str]) -> str:

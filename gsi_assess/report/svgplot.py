@@ -8,12 +8,13 @@ module writes the same kind of chart in one pass over the data: the report's loo
 tick placement, dash patterns, legend layout), as lean SVG (presentation attributes, no groups
 but the clipped plot area), text as ``<text>``.
 
-Coordinates: the figure's size is given in inches and written in points (72 per inch), the SVG's
-y axis pointing down as in matplotlib's SVG. Axes are placed by their margins [in] like
-:func:`~gsi_assess.report.figures.margins`; their limits are the data's range with 5 % added on each
-side (matplotlib's default margins) unless set; ticks come from :class:`matplotlib.ticker.MaxNLocator`
-with the steps and tick density of matplotlib's default locator, so they are the ticks the same data
-gets from matplotlib.
+Units: the figure's size and the axes' margins are given in inches [in], everything drawn — line
+widths, marker and font sizes, tick lengths, positions on the page — in points [pt] (72 per inch), the
+SVG's y axis pointing down as in matplotlib's SVG; data are in the units of the axes they are drawn on.
+Axes are placed by their margins [in] like :func:`~gsi_assess.report.figures.margins`; their limits are
+the data's range with 5 % added on each side (matplotlib's default margins) unless set; ticks come from
+:class:`matplotlib.ticker.MaxNLocator` with the steps and tick density of matplotlib's default locator,
+so they are the ticks the same data gets from matplotlib.
 """
 
 from __future__ import annotations
@@ -34,6 +35,10 @@ TICK_PT = 3.5
 """Length of a tick mark [pt]; tick labels sit as far again beyond it (matplotlib's defaults)."""
 LABEL_PAD_PT = 4.0
 """Space between the tick labels and the axis label [pt]."""
+CAP_WIDTH_PT = 1.0
+"""Line width of an error bar's caps [pt] (matplotlib's, its markers' edge width, whatever the bar's)."""
+TITLE_PAD_PT = 6.0
+"""Space between the plot area and its title's baseline [pt] (matplotlib's title pad)."""
 ASCENT_EM = 0.76
 """Height of a label's digits and capitals above its baseline [em] (DejaVu Sans)."""
 DESCENT_EM = 0.24
@@ -65,14 +70,15 @@ MISSING_GLYPH_EM = 0.6
 
 @functools.lru_cache(maxsize=1024)
 def _advance_em(char: str) -> float:
-    from matplotlib import font_manager
-    from matplotlib.ft2font import LoadFlags
+    from matplotlib import font_manager, ft2font
 
     font = font_manager.get_font(font_manager.findfont(FONT))
     if font.get_char_index(ord(char)) == 0:
         return MISSING_GLYPH_EM
     font.set_size(100.0, 72)
-    return font.load_char(ord(char), flags=LoadFlags.NO_HINTING).linearHoriAdvance / 65536 / 100.0
+    # matplotlib 3.10 made the load flags an enum (LoadFlags); 3.8 and 3.9 have the plain constant
+    no_hinting = ft2font.LoadFlags.NO_HINTING if hasattr(ft2font, "LoadFlags") else ft2font.LOAD_NO_HINTING
+    return font.load_char(ord(char), flags=no_hinting).linearHoriAdvance / 65536 / 100.0
 
 
 def text_width(text: str, size: float) -> float:
@@ -132,6 +138,8 @@ class _Artist:
     style: dict
     label: str | None = None
     extra: dict = field(default_factory=dict)
+    zorder: float = 0.0
+    """Artists are drawn in order of ``zorder``, those of equal ``zorder`` in the order they were added."""
 
 
 class Axes:
@@ -153,6 +161,8 @@ class Axes:
         self.tick_size = FONT_SIZE
         self.tick_color = "#000000"
         self.legend_spec: dict | None = None
+        self.title: tuple[str, float] | None = None
+        """Text centred above the plot area and its size [pt]."""
         self.texts: list[tuple] = []
         self.twins: list[Axes] = []
         self.margins = (MARGIN, MARGIN)
@@ -163,12 +173,12 @@ class Axes:
 
     # ------------------------------------------------------------------ artists
     def line(self, x, y, *, color="#000000", linewidth=1.0, linestyle="-", label=None, step=False,
-             marker=None, markersize=6.0) -> None:
+             marker=None, markersize=6.0, zorder=0.0) -> None:
         """A line through the points (``step``: holds each value until the next x, matplotlib's ``where="post"``),
         with a ``marker`` (see :func:`marker`) of ``markersize`` [pt] on every point if given."""
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         if marker is not None:
-            self.points(x, y, marker=marker, markersize=markersize, face=color, edge=color)
+            self.points(x, y, marker=marker, markersize=markersize, face=color, edge=color, zorder=zorder)
             self.artists[-1].kind = "line-points"
         if step and len(x) > 1:
             changes = np.r_[True, y[1:] != y[:-1]]  # a step holds its value: repeats draw nothing
@@ -178,16 +188,19 @@ class Axes:
         points = self.artists[-1] if marker is not None else None
         self.artists.insert(len(self.artists) - (points is not None),
                             _Artist("line", x, y, {"color": grey(color), "width": linewidth, "dash": linestyle},
-                                    label, {"points": points}))
+                                    label, {"points": points}, zorder))
 
     def points(self, x, y, *, marker="o", markersize=6.0, face="#000000", edge="#000000", label=None,
-               rasterized=False) -> None:
-        """A marker (see :func:`marker`) of ``markersize`` [pt] at every point, no line; ``rasterized``: drawn
-        as one image at :data:`RASTER_DPI` (a dense cloud, whose markers as vectors only cost the renderer)."""
-        self.artists.append(_Artist("points", np.atleast_1d(np.asarray(x, dtype=float)),
-                                    np.atleast_1d(np.asarray(y, dtype=float)),
+               rasterized=False, edge_width=1.0, alpha=1.0, zorder=0.0) -> None:
+        """A marker (see :func:`marker`) of ``markersize`` [pt] at every point, no line, its outline
+        ``edge_width`` [pt] wide (0: none), ``alpha`` its opacity; ``rasterized``: drawn as one image at
+        :data:`RASTER_DPI` (a dense cloud, whose markers as vectors only cost the renderer)."""
+        x, y = np.atleast_1d(np.asarray(x, dtype=float)), np.atleast_1d(np.asarray(y, dtype=float))
+        shown = np.isfinite(x) & np.isfinite(y)  # a point without a value is not drawn
+        self.artists.append(_Artist("points", x[shown], y[shown],
                                     {"marker": marker, "size": markersize, "face": grey(face), "edge": grey(edge),
-                                     "raster": rasterized}, label))
+                                     "raster": rasterized, "edge_width": edge_width, "alpha": alpha}, label,
+                                    zorder=zorder))
 
     def bars(self, x, heights, width: float, *, color, hatch="", label=None, edgecolor="#000000",
              linewidth=0.5, value_format: str | None = None, value_size=7.0) -> None:
@@ -227,9 +240,10 @@ class Axes:
 
     def band(self, x, low, high, *, color, alpha=1.0, label=None) -> None:
         """The area between two curves over ``x`` (``fill_between``)."""
-        x = np.asarray(x, dtype=float)
-        self.artists.append(_Artist("band", np.r_[x, x[::-1]],
-                                    np.r_[np.asarray(low, dtype=float), np.asarray(high, dtype=float)[::-1]],
+        x, low, high = (np.asarray(v, dtype=float) for v in (x, low, high))
+        shown = np.isfinite(x) & np.isfinite(low) & np.isfinite(high)  # columns without a value are left out
+        x, low, high = x[shown], low[shown], high[shown]
+        self.artists.append(_Artist("band", np.r_[x, x[::-1]], np.r_[low, high[::-1]],
                                     {"color": grey(color), "alpha": alpha}, label))
 
     def vspan(self, x0: float, x1: float, *, color) -> None:
@@ -243,11 +257,13 @@ class Axes:
                                     {"color": grey(color), "width": linewidth, "dash": linestyle}, label))
 
     def errorbar(self, x: float, y: float, low: float, high: float, *, color, marker="s", markersize=5.0,
-                 capsize=4.0, linewidth=1.5, label=None) -> None:
-        """A marker at (x, y) with a vertical bar from ``low`` to ``high`` and caps ``capsize`` [pt] wide."""
+                 capsize=4.0, linewidth=1.5, label=None, face=None) -> None:
+        """A marker at (x, y) with a vertical bar from ``low`` to ``high`` and caps ``capsize`` [pt] wide, in
+        ``color`` (the marker filled with ``face`` if given)."""
         self.artists.append(_Artist("errorbar", np.array([x, x], dtype=float), np.array([low, high], dtype=float),
                                     {"color": grey(color), "width": linewidth, "marker": marker,
-                                     "size": markersize, "cap": capsize}, label, {"y": float(y)}))
+                                     "size": markersize, "cap": capsize, "face": grey(face or color)}, label,
+                                    {"y": float(y)}))
 
     def text(self, x: float, y: float, text: str, *, ha="center", va="bottom", size=FONT_SIZE, color="#000000",
              x_axes=False, y_axes=False) -> None:
@@ -349,10 +365,11 @@ class Axes:
                            f'{_attrs(GRID)}/>')
         out.append(f'<g clip-path="url(#{clip_id})">')
         raster: list[tuple] = []  # consecutive rasterised clouds share one image
-        for a in self.artists:
+        for a in sorted(self.artists, key=lambda a: a.zorder):
             if a.kind == "points" and a.style["raster"]:
                 s = a.style
-                raster.append((s["marker"], fx(a.x), fy(a.y), s["size"], s["face"], s["edge"]))
+                raster.append((s["marker"], fx(a.x), fy(a.y), s["size"], s["face"], s["edge"], s["edge_width"],
+                               s["alpha"]))
                 continue
             if raster:
                 out.append(raster_markers(raster, (self.left, self.top, self.right, self.bottom)))
@@ -367,6 +384,9 @@ class Axes:
             px = (self.left + x * (self.right - self.left) if x_axes else float(fx(x))) + dx
             py = (self.bottom - y * (self.bottom - self.top) if y_axes else float(fy(y))) + dy
             out.append(_text(px, py, text, ha=ha, va=va, size=size, color=color))
+        if self.title is not None:
+            out.append(_text((self.left + self.right) / 2, self.top - TITLE_PAD_PT, self.title[0], ha="center",
+                             va="baseline", size=self.title[1]))
         if self.legend_spec is not None:
             self._legend(out)
 
@@ -375,7 +395,8 @@ class Axes:
         if a.kind == "line":
             return _polyline(fx(a.x), fy(a.y), s["color"], s["width"], s["dash"])
         if a.kind in ("points", "line-points"):
-            return markers(s["marker"], fx(a.x), fy(a.y), s["size"], face=s["face"], edge=s["edge"])
+            return markers(s["marker"], fx(a.x), fy(a.y), s["size"], face=s["face"], edge=s["edge"],
+                           edge_width=s["edge_width"], alpha=s["alpha"])
         if a.kind == "bars":
             out = []
             for x, h in zip(a.extra["x"], a.extra["heights"]):
@@ -402,10 +423,11 @@ class Axes:
             px = float(fx(a.x[0]))
             lo, hi = (float(v) for v in fy(a.y))
             half = s["cap"] / 2
-            bar = (f'<path d="M {_num(px)} {_num(lo)} V {_num(hi)} M {_num(px - half)} {_num(lo)} H {_num(px + half)} '
-                   f'M {_num(px - half)} {_num(hi)} H {_num(px + half)}" fill="none" stroke="{s["color"]}" '
-                   f'stroke-width="{_num(s["width"])}"/>')
-            return bar + marker(s["marker"], px, float(fy(a.extra["y"])), s["size"], face=s["color"], edge=s["color"])
+            bar = (f'<path d="M {_num(px)} {_num(lo)} V {_num(hi)}" fill="none" stroke="{s["color"]}" '
+                   f'stroke-width="{_num(s["width"])}"/>'
+                   f'<path d="M {_num(px - half)} {_num(lo)} H {_num(px + half)} M {_num(px - half)} {_num(hi)} '
+                   f'H {_num(px + half)}" fill="none" stroke="{s["color"]}" stroke-width="{_num(CAP_WIDTH_PT)}"/>')
+            return bar + marker(s["marker"], px, float(fy(a.extra["y"])), s["size"], face=s["face"], edge=s["color"])
         raise ValueError(f"unknown artist {a.kind!r}")
 
     def _contour(self, a: _Artist, fx, fy) -> str:
@@ -519,7 +541,8 @@ def _legend_handle(a: _Artist, x: float, middle: float, length: float, em: float
     if a.kind == "bars":
         return _bar(x, middle - 0.35 * em, length, 0.7 * em, s)
     if a.kind in ("points", "line-points"):
-        return marker(s["marker"], x + length / 2, middle, s["size"], face=s["face"], edge=s["edge"])
+        return marker(s["marker"], x + length / 2, middle, s["size"], face=s["face"], edge=s["edge"],
+                      edge_width=s["edge_width"], alpha=s["alpha"])
     if a.kind in ("line", "hline"):
         return _polyline(np.array([x, x + length]), np.array([middle, middle]), s["color"], s["width"], s["dash"])
     if a.kind == "band":
@@ -532,7 +555,7 @@ def _legend_handle(a: _Artist, x: float, middle: float, length: float, em: float
                 f'M {_num(c - half)} {_num(middle - 0.35 * em)} H {_num(c + half)} '
                 f'M {_num(c - half)} {_num(middle + 0.35 * em)} H {_num(c + half)}" fill="none" '
                 f'stroke="{s["color"]}" stroke-width="{_num(s["width"])}"/>'
-                + marker(s["marker"], c, middle, s["size"], face=s["color"], edge=s["color"]))
+                + marker(s["marker"], c, middle, s["size"], face=s["face"], edge=s["color"]))
     return ""
 
 
@@ -648,9 +671,13 @@ def _hatch_tile(hatch: str, face: str, edge: str, pattern_id: str) -> str:
 
 
 def _polyline(px: np.ndarray, py: np.ndarray, color: str, width: float, style) -> str:
-    if len(px) == 0:
+    """The line through the points [pt], broken where a point is not finite (as matplotlib breaks it at NaN)."""
+    px, py = np.asarray(px, dtype=float), np.asarray(py, dtype=float)
+    finite = np.isfinite(px) & np.isfinite(py)
+    edges = np.flatnonzero(np.diff(np.r_[False, finite, False].astype(np.int8)))
+    d = "".join(path_data(*simplify(px[a:b], py[a:b])) for a, b in zip(edges[::2], edges[1::2]) if b - a >= 2)
+    if not d:
         return ""
-    d = path_data(*simplify(np.asarray(px, dtype=float), np.asarray(py, dtype=float)))
     dash = _dash(style, width)
     return (f'<path d="{d}" fill="none" stroke="{color}" stroke-width="{_num(width)}"'
             f'{_attrs({"stroke-dasharray": dash})} stroke-linejoin="round" stroke-linecap="butt"/>')
@@ -676,7 +703,8 @@ def _marker_outline(kind: str, x: float, y: float, size: float) -> str:
     return "M" + "L".join(f"{x + dx * size:.2f} {y + dy * size:.2f}" for dx, dy in _SHAPES[kind]) + "Z"
 
 
-def markers(kind: str, px, py, size: float, *, face: str, edge: str, edge_width: float = 1.0) -> str:
+def markers(kind: str, px, py, size: float, *, face: str, edge: str, edge_width: float = 1.0,
+            alpha: float = 1.0) -> str:
     """Markers of matplotlib's ``kind`` (``o``, ``s``, ``D``, ``^``, ``X``) and ``size`` [pt] centred at the
     points [pt], as one path element; a point repeated (to the 0.01 pt written) is drawn once."""
     centres = np.column_stack([np.atleast_1d(px), np.atleast_1d(py)]).round(2)  # as written: to 0.01 pt
@@ -688,8 +716,9 @@ def markers(kind: str, px, py, size: float, *, face: str, edge: str, edge_width:
     d = "".join(_marker_outline(kind, float(x), float(y), size) for x, y in centres)
     if not d:
         return ""
-    return (f'<path d="{d}" fill="{face}" stroke="{edge}" stroke-width="{_num(edge_width)}" '
-            f'stroke-linejoin="miter"/>')
+    stroke = f'stroke="{edge}" stroke-width="{_num(edge_width)}"' if edge_width > 0 else 'stroke="none"'
+    opacity = f' fill-opacity="{_num(alpha)}" stroke-opacity="{_num(alpha)}"' if alpha < 1.0 else ""
+    return f'<path d="{d}" fill="{face}" {stroke}{opacity} stroke-linejoin="miter"/>'
 
 
 RASTER_DPI = 200
@@ -698,8 +727,9 @@ _SUPERSAMPLE = 8
 
 
 @functools.lru_cache(maxsize=32)
-def _stamp(kind: str, size: float, face: str, edge: str, edge_width: float):
-    """One antialiased marker as an RGBA image at :data:`RASTER_DPI`, centred in its square tile."""
+def _stamp(kind: str, size: float, face: str, edge: str, edge_width: float, alpha: float):
+    """One antialiased marker as an RGBA image at :data:`RASTER_DPI`, centred in its square tile, ``alpha``
+    its opacity."""
     from PIL import Image, ImageColor, ImageDraw
 
     scale = RASTER_DPI / PT_PER_IN * _SUPERSAMPLE
@@ -708,7 +738,9 @@ def _stamp(kind: str, size: float, face: str, edge: str, edge_width: float):
     draw = ImageDraw.Draw(image)
     centre = tile * _SUPERSAMPLE / 2
     line = max(1, round(edge_width * scale))
-    fill, outline = ImageColor.getrgb(face), ImageColor.getrgb(edge)
+    fill, outline = ImageColor.getrgb(face), ImageColor.getrgb(edge) if edge_width > 0 else None
+    if edge_width <= 0:
+        line = 0
     if kind == "o":
         r = (size / 2 + edge_width / 2) * scale
         draw.ellipse((centre - r, centre - r, centre + r, centre + r), fill=fill, outline=outline, width=line)
@@ -716,11 +748,14 @@ def _stamp(kind: str, size: float, face: str, edge: str, edge_width: float):
         grow = 1 + edge_width / size  # the outline's outer edge, as a vector stroke centred on the path has it
         points = [(centre + dx * size * scale * grow, centre + dy * size * scale * grow) for dx, dy in _SHAPES[kind]]
         draw.polygon(points, fill=fill, outline=outline, width=line)
-    return image.reduce(_SUPERSAMPLE)
+    stamp = image.reduce(_SUPERSAMPLE)
+    if alpha < 1.0:
+        stamp.putalpha(stamp.getchannel("A").point(lambda v: round(v * alpha)))
+    return stamp
 
 
-def raster_markers(clouds: list[tuple], box: tuple[float, float, float, float], edge_width: float = 1.0) -> str:
-    """Marker clouds ``(kind, px, py, size, face, edge)`` as :func:`markers` draws them, painted in order into
+def raster_markers(clouds: list[tuple], box: tuple[float, float, float, float]) -> str:
+    """Marker clouds ``(kind, px, py, size, face, edge, edge_width, alpha)`` as :func:`markers` draws them, painted in order into
     one PNG image at :data:`RASTER_DPI` (each marker on its nearest pixel; one painted again on the same pixel
     only once, last), cut to what they cover of the plot area ``box`` (left, top, right, bottom [pt]), as an
     ``<image>``."""
@@ -732,8 +767,8 @@ def raster_markers(clouds: list[tuple], box: tuple[float, float, float, float], 
     left, top, right, bottom = box
     scale = RASTER_DPI / PT_PER_IN
     placed = []
-    for kind, px, py, size, face, edge in clouds:
-        stamp = _stamp(kind, size, face, edge, edge_width)
+    for kind, px, py, size, face, edge, edge_width, alpha in clouds:
+        stamp = _stamp(kind, size, face, edge, edge_width, alpha)
         n = stamp.size[0]
         corners = np.column_stack([np.rint((np.atleast_1d(px) - left) * scale),
                                    np.rint((np.atleast_1d(py) - top) * scale)]).astype(int) - n // 2
@@ -766,9 +801,10 @@ def raster_markers(clouds: list[tuple], box: tuple[float, float, float, float], 
             f'xlink:href="data:image/png;base64,{data}"/>')
 
 
-def marker(kind: str, x: float, y: float, size: float, *, face: str, edge: str, edge_width: float = 1.0) -> str:
+def marker(kind: str, x: float, y: float, size: float, *, face: str, edge: str, edge_width: float = 1.0,
+           alpha: float = 1.0) -> str:
     """One marker (see :func:`markers`) centred at (x, y) [pt]."""
-    return markers(kind, [x], [y], size, face=face, edge=edge, edge_width=edge_width)
+    return markers(kind, [x], [y], size, face=face, edge=edge, edge_width=edge_width, alpha=alpha)
 
 
 def _text(x: float, y: float, text: str, *, ha="center", va="baseline", size=FONT_SIZE, color="#000000",
