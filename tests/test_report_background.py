@@ -142,29 +142,18 @@ def test_objects_another_part_froze_stay_frozen_after_a_helper():
 
 
 @needs_fork
-def test_templates_compiled_by_a_helper_are_used_here_without_compiling(monkeypatch):
+def test_the_templates_are_compiled_while_the_helper_draws(example_outcome, monkeypatch):
+    import dataclasses
+
+    from gsi_assess.contract import RunCache
     from gsi_assess.report import html_report
 
-    code = Background(html_report.CompiledTemplates.compile_all, fork=True).result()
-    assert code  # marshalled code by Jinja2's bucket key
     html_report.environment.cache_clear()
     try:
+        report = dataclasses.replace(example_outcome.report, cache=RunCache())
+        html_report.draw_figures(report)
         env = html_report.environment()
-        env.bytecode_cache.add(code)
-        monkeypatch.setattr(env, "compile", lambda *a, **k: pytest.fail("compiled again"))
-        assert env.get_template("report.html.j2") is not None
+        monkeypatch.setattr(env, "compile", lambda *a, **k: pytest.fail("a template was compiled after the figures"))
+        assert 'class="cover"' in html_report.render_html(report)
     finally:
         html_report.environment.cache_clear()
-
-
-def test_a_template_changed_since_it_was_compiled_is_compiled_again():
-    import jinja2
-
-    from gsi_assess.report.html_report import CompiledTemplates
-
-    first = CompiledTemplates()
-    jinja2.Environment(loader=jinja2.DictLoader({"t.j2": "old {{ x }}"}), bytecode_cache=first).get_template("t.j2")
-    second = CompiledTemplates()
-    second.add(first.code)
-    env = jinja2.Environment(loader=jinja2.DictLoader({"t.j2": "new {{ x }}"}), bytecode_cache=second)
-    assert env.get_template("t.j2").render(x=1) == "new 1"

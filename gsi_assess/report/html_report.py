@@ -43,41 +43,11 @@ def _render_safe(value):
     return value
 
 
-class CompiledTemplates(jinja2.BytecodeCache):
-    """The templates' compiled code, kept in memory by Jinja2's bucket key (template name and source
-    checksum: a changed template is compiled again). :meth:`compile_all` compiles every template;
-    its result, marshalled code, can be given to another process (:meth:`add`), which then compiles none."""
-
-    def __init__(self) -> None:
-        self.code: dict[str, bytes] = {}
-
-    def load_bytecode(self, bucket) -> None:
-        if bucket.key in self.code:
-            bucket.bytecode_from_string(self.code[bucket.key])
-
-    def dump_bytecode(self, bucket) -> None:
-        self.code[bucket.key] = bucket.bytecode_to_string()
-
-    def add(self, code: dict[str, bytes]) -> None:
-        """Take compiled code from another process's :meth:`compile_all`."""
-        self.code.update(code)
-
-    @staticmethod
-    def compile_all() -> dict[str, bytes]:
-        """Every template of this process's :func:`environment`, compiled: the code by bucket key."""
-        env = environment()
-        for name in env.list_templates(extensions=["j2"]):
-            env.get_template(name)
-        return dict(env.bytecode_cache.code)
-
-
 @functools.lru_cache(maxsize=1)
 def environment() -> jinja2.Environment:
     """The templates' environment, one per process: Jinja2 compiles each template once and keeps it
-    (a fleet worker renders hundreds of reports); code another process compiled can be added to its
-    :class:`CompiledTemplates`."""
+    (a fleet worker renders hundreds of reports)."""
     env = jinja2.Environment(
-        bytecode_cache=CompiledTemplates(),
         finalize=_render_safe,
         loader=jinja2.FileSystemLoader(str(data_dir("templates"))),
         autoescape=jinja2.select_autoescape(["html", "j2"]),
@@ -185,9 +155,8 @@ def draw_figures(report) -> None:
     """Draw every figure of the run not drawn yet, on two cores where there are two.
 
     A helper process (:class:`~gsi_assess.report.background.Background`) draws the calibration
-    figures and compiles the templates while this one draws the cycles' and the uncertainty figures
-    (about as long): the same SVG text either way, cached for every writer of the run, and the same
-    compiled templates.
+    figures while this one draws the cycles' and the uncertainty figures and compiles the templates
+    (about as long): the same SVG text either way, cached for every writer of the run.
     """
     from .background import Background
 
@@ -197,20 +166,27 @@ def draw_figures(report) -> None:
     wanted = [(key, draw) for key, draw in ((_CALIBRATION_FIGURES, _draw_calibration_figures),) if key not in cache]
     import matplotlib.figure  # noqa: F401 - imported once, before the fork, for both processes
 
-    helper = Background(lambda: ([draw(report) for _, draw in wanted], CompiledTemplates.compile_all()))
+    helper = Background(lambda: [draw(report) for _, draw in wanted])
     if not helper.forked:
         _figures(report)
         return
     try:
         _figures(report)
         _uncertainty_figures(report)
+        compile_templates()
     except BaseException:
         helper.close()
         raise
-    figures, compiled = helper.result()
-    for (key, _), value in zip(wanted, figures):
+    for (key, _), value in zip(wanted, helper.result()):
         cache.get(key, lambda value=value: value)
-    environment().bytecode_cache.add(compiled)
+
+
+def compile_templates() -> None:
+    """Have Jinja2 compile every template now (it keeps them for the process), not when a report first
+    includes it: while a helper process still draws figures."""
+    env = environment()
+    for name in env.list_templates(extensions=["j2"]):
+        env.get_template(name)
 
 
 def cross_cycle_names(result: AssessmentResult) -> list[str]:
@@ -240,7 +216,7 @@ def reproduce_command(report) -> str:
 def render_html(report, *, for_pdf: bool = False, manifest: dict | None = None, signer=None) -> str:
     """The report as HTML text; ``report`` is a :class:`~gsi_assess.contract.ReportInput`."""
     result = report.result
-    draw_figures(report)  # first: the helper that draws figures also compiles the templates
+    draw_figures(report)  # first: the templates are compiled while its helper draws
     template = environment().get_template("report.html.j2")
     css = (data_dir("templates") / "report.css").read_text(encoding="utf-8")
     return template.render(
