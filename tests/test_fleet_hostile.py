@@ -162,3 +162,14 @@ def test_the_local_cluster_takes_no_fixed_dashboard_port():
         assert port != 8787
     finally:
         blocker.close()
+
+
+def test_local_workers_start_without_the_start_folder_on_their_path(tmp_path, monkeypatch):
+    from gsi_assess.fleet.cluster import dask_client
+
+    monkeypatch.chdir(tmp_path)
+    with dask_client(workers=1, processes=True) as client:
+        seen = client.run(lambda: __import__("sys").flags.safe_path)
+    # Python's -P (PYTHONSAFEPATH) in the worker's interpreter: its start (python -c) did not put ''
+    # (the start folder) first on sys.path.
+    assert list(seen.values()) == [True]

@@ -70,6 +70,39 @@ def test_without_a_zygote_the_dossier_runs_in_a_process_started_for_it(tmp_path,
     assert report["status"] == "failed" and "dossier not found" in report["error"]
 
 
+def _decoy_package(folder, sentinel):
+    """A ``gsi_assess`` package in ``folder`` whose every module records that it ran."""
+    package = folder / "gsi_assess"
+    (package / "fleet").mkdir(parents=True)
+    plant = f"open({str(sentinel)!r}, 'a').write(__name__ + '\\n')\n"
+    for module in ("__init__.py", "fleet/__init__.py", "fleet/zygote.py", "fleet/child.py"):
+        (package / module).write_text(plant, encoding="utf-8")
+
+
+@pytest.mark.parametrize("with_zygote", [True, False], ids=["zygote", "process-per-dossier"])
+def test_a_gsi_assess_folder_where_the_batch_starts_runs_no_code(tmp_path, monkeypatch, with_zygote):
+    sentinel = tmp_path / "decoy-ran.txt"
+    start = tmp_path / "batch"
+    _decoy_package(start, sentinel)
+    monkeypatch.chdir(start)
+    if not with_zygote:
+        monkeypatch.setattr(forked, "available", lambda: False)
+        report = run_isolated(DossierTask("k", str(tmp_path / "missing.yaml"), str(tmp_path / "out")),
+                              seconds=120, memory_mb=1024)
+    else:
+        zygote = forked.Zygote(clean_environment())  # started here, not the module's shared one
+        try:
+            child = zygote.fork(1024)
+            out = child.communicate(json.dumps({"task": {"key": "k", "dossier": str(tmp_path / "missing.yaml"),
+                                                         "outdir": str(tmp_path / "out")}}),
+                                    time.perf_counter() + 60, time.perf_counter)
+            report = json.loads(out.strip().splitlines()[-1])
+        finally:
+            zygote.close()
+    assert "dossier not found" in report["error"]
+    assert not sentinel.exists()
+
+
 def test_a_zygote_that_died_is_replaced_by_a_new_one(tmp_path):
     first = forked.shared(clean_environment())
     first.process.kill()

@@ -17,8 +17,12 @@ from ..errors import UserError
 
 DEFAULT_CONNECT_TIMEOUT_S = 10.0
 
-LOCAL_WORKER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
-"""Dask config for the local workers. Dask sets MALLOC_TRIM_THRESHOLD_=65536 in its worker processes
+LOCAL_WORKER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+                       "distributed.nanny.pre-spawn-environ.PYTHONSAFEPATH": "1"}
+"""Dask config for the local workers. ``PYTHONSAFEPATH=1`` (Python's ``-P``): a worker process starts
+as ``python -c …``, which would put the folder the batch was started in first on its ``sys.path``
+before anything is imported, so a package there named like a standard module (``multiprocessing/``)
+would run in the worker; with it, only installed code runs. Dask sets MALLOC_TRIM_THRESHOLD_=65536 in its worker processes
 to hand freed memory back to the system early; setting it also switches off glibc's dynamic mmap
 threshold, so every large numpy temporary is mapped and faulted in afresh. The grid's blocks are
 about 1.8 times slower with it (measured on 2^18-schedule blocks), so local workers run with glibc's

@@ -21,6 +21,16 @@ START_SECONDS = 300
 """How long the worker waits for the zygote's imports before it gives up on it."""
 
 
+def module_command(module: str, *args: str) -> list[str]:
+    """The command line that runs ``module`` in this interpreter as a dossier's process or a zygote.
+
+    ``-P``: the current folder is not put first on ``sys.path``, so a folder holding a package of
+    the same name (a ``gsi_assess/`` beside the batch's files, say) cannot replace the code that runs
+    the dossiers.
+    """
+    return [sys.executable, "-P", "-m", module, *args]
+
+
 def available() -> bool:
     """Whether this system can run dossiers through a zygote (fork, pidfd and descriptor passing)."""
     return hasattr(os, "fork") and hasattr(os, "pidfd_open") and hasattr(socket, "send_fds")
@@ -31,7 +41,7 @@ class Zygote:
 
     def __init__(self, environment: dict[str, str]) -> None:
         mine, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
-        self.process = subprocess.Popen([sys.executable, "-m", "gsi_assess.fleet.zygote", str(theirs.fileno())],
+        self.process = subprocess.Popen(module_command("gsi_assess.fleet.zygote", str(theirs.fileno())),
                                         pass_fds=(theirs.fileno(),), stdin=subprocess.DEVNULL,
                                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=environment)
         theirs.close()

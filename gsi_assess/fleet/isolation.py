@@ -26,7 +26,6 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import time
 from typing import Any
 
@@ -80,7 +79,7 @@ def run_isolated(task, *, seconds: int, memory_mb: int, passphrase: str | None =
             with _suppress():
                 os.killpg(child.pid, signal.SIGKILL)  # at the time limit, or anything the child left running
             return _report(task, out, child.exit_status(), seconds, memory_mb, started)
-    proc = subprocess.Popen([sys.executable, "-m", "gsi_assess.fleet.child"], stdin=subprocess.PIPE,
+    proc = subprocess.Popen(forked.module_command("gsi_assess.fleet.child"), stdin=subprocess.PIPE,
                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, env=clean_environment(),
                             preexec_fn=_limit_memory(memory_mb), text=True)
     try:
